@@ -1,0 +1,1 @@
+"""Bag I/O: rosbag2-compatible MCAP writing, reading and background recording."""

@@ -1,0 +1,155 @@
+"""A background-thread bag recorder that a real-time loop can hand raw messages to.
+
+:meth:`Recorder.submit` only appends to an in-memory queue: it never blocks and never raises.
+A writer thread takes the messages off the queue and writes them with a
+:class:`~muscle_ros.bag.writer.BagWriter`.
+
+Loss bound: the thread finalises the open chunk (and hands it to the OS) no later than
+``flush_period`` seconds after the first message written into it, however low the data
+rate.  If the process is killed (SIGKILL, crash), everything handed in more than about
+``flush_period`` seconds (plus the few milliseconds a message waits in the queue) before the
+kill is in the file; :class:`~muscle_ros.bag.reader.BagReader` reads such a file, which has
+no footer and no ``metadata.yaml``, with a warning.  Kernel buffers are not fsync'ed, so an
+OS crash or power loss can lose more.
+
+Failure: if the bag cannot be created (path not writable) or a write fails (disk full), the
+recorder stops, :attr:`Recorder.status` becomes ``"failed"`` and :attr:`Recorder.error`
+says why; later messages are counted in :attr:`Recorder.dropped`.  A full queue (the writer
+falling behind) also drops and counts messages instead of blocking the caller.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from typing import Mapping
+
+from .writer import BagWriter, Qos
+
+_STOP = object()
+
+
+class Recorder:
+    """Record messages to a rosbag2 bag from a background thread.
+
+    ``topics`` maps each topic name to its type (e.g. ``"sensor_msgs/msg/JointState"``) or
+    to a ``(type, qos)`` pair.  ``compression``, ``chunk_size``, ``bare`` and
+    ``max_file_size`` are passed to :class:`BagWriter`; ``metadata`` maps record names to
+    key-value dicts written as MCAP Metadata records at the start (e.g. the parameter set).
+    ``queue_size`` bounds the messages waiting for the writer thread.
+    """
+
+    def __init__(
+        self,
+        path,
+        topics: Mapping[str, str | tuple[str, Qos]],
+        *,
+        flush_period: float = 1.0,
+        queue_size: int = 100_000,
+        compression: str = "zstd",
+        chunk_size: int = 1 << 20,
+        bare: bool = False,
+        max_file_size: int = 0,
+        metadata: Mapping[str, Mapping[str, str]] | None = None,
+    ):
+        self.flush_period = flush_period
+        self.queue_size = queue_size
+        self._rejected = 0  # counted by the submitting thread
+        self._discarded = 0  # counted by the writer thread
+        self._topics = frozenset(topics)
+        self.written = 0
+        """Messages handed to the writer (after a failure, those of its open chunk are lost)."""
+        self.error: str | None = None
+        """Why the recorder failed, or ``None``."""
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._state = "running"
+        self._writer: BagWriter | None = None
+        try:
+            self._writer = BagWriter(
+                path, compression=compression, chunk_size=chunk_size, bare=bare, max_file_size=max_file_size
+            )
+            for topic, spec in topics.items():
+                type_name, qos = (spec, Qos()) if isinstance(spec, str) else spec
+                self._writer.add_topic(topic, type_name, qos)
+            for name, data in (metadata or {}).items():
+                self._writer.add_metadata(name, data)
+        except Exception as exc:  # noqa: BLE001 - reported through status, never raised
+            self._fail(exc)
+        self._thread = threading.Thread(target=self._run, name="bag-recorder", daemon=True)
+        if self._state == "running":
+            self._thread.start()
+
+    @property
+    def dropped(self) -> int:
+        """Messages handed in but not recorded (queue full, unknown topic, failed or closed)."""
+        return self._rejected + self._discarded
+
+    @property
+    def status(self) -> str:
+        """``"running"``, ``"closed"`` or ``"failed"``."""
+        return self._state
+
+    def submit(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> bool:
+        """Queue one serialised message; return whether it was accepted.  Never blocks or raises."""
+        if self._state != "running" or topic not in self._topics or self._queue.qsize() >= self.queue_size:
+            self._rejected += 1
+            return False
+        self._queue.put((topic, data, log_time_ns, publish_time_ns))
+        return True
+
+    def close(self, timeout: float | None = None) -> None:
+        """Write what is queued, close the bag (``metadata.yaml``), and stop the thread."""
+        if self._thread.is_alive():
+            self._queue.put(_STOP)
+            self._thread.join(timeout)
+        if self._state == "running":
+            self._state = "closed"
+
+    def __enter__(self) -> "Recorder":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _fail(self, exc: BaseException) -> None:
+        self.error = f"{type(exc).__name__}: {exc}"
+        self._state = "failed"
+        while True:
+            try:
+                self._discarded += self._queue.get_nowait() is not _STOP
+            except queue.Empty:
+                break
+        if self._writer is not None:
+            try:
+                self._writer.close()
+            except Exception:  # noqa: BLE001 - the first error is the one reported
+                pass
+
+    def _run(self) -> None:
+        writer = self._writer
+        deadline = None  # when the open chunk must be finalised
+        item = None
+        try:
+            while True:
+                timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
+                try:
+                    item = self._queue.get(timeout=timeout)
+                except queue.Empty:
+                    item = None
+                if item is _STOP:
+                    writer.close()
+                    self._state = "closed"
+                    return
+                if item is not None:
+                    writer.write(*item)
+                    item = None
+                    self.written += 1
+                    if deadline is None:
+                        deadline = time.monotonic() + self.flush_period
+                if deadline is not None and time.monotonic() >= deadline:
+                    writer.flush()
+                    deadline = None
+        except Exception as exc:  # noqa: BLE001 - reported through status, never raised
+            self._discarded += item is not None and item is not _STOP  # the message being written
+            self._fail(exc)

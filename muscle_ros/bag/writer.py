@@ -1,0 +1,288 @@
+"""A rosbag2-compatible MCAP bag writer.
+
+What it writes matches rosbag2's MCAP storage plugin (Jazzy, bag metadata version 9):
+
+- a bag directory ``<dir>/`` holding ``<dir-name>_0.mcap`` (then ``_1``, ... when split) and,
+  written at :meth:`BagWriter.close`, ``metadata.yaml``; or, with ``bare=True``, one ``.mcap``
+  file and no ``metadata.yaml``;
+- MCAP profile ``ros2``; schemas with encoding ``ros2msg`` (the ``.msg`` text with its
+  dependencies, see :mod:`muscle_ros.bag.schemas`); channels with message encoding ``cdr`` and
+  the metadata ``offered_qos_profiles`` (a YAML list of QoS profiles, as text) and
+  ``topic_type_hash``;
+- in each file, before its summary, a Metadata record named ``rosbag2`` whose key
+  ``serialized_metadata`` holds the bag metadata as YAML;
+- chunks compressed with ``none``, ``zstd`` or ``lz4`` (rosbag2 leaves ``compression_format``
+  empty for this storage-level compression), with chunk CRCs.
+
+The MCAP records themselves are written by the ``mcap`` library's ``Writer``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import yaml
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, IndexType, Writer
+
+from .schemas import message_definition, normalize_type, type_hash
+
+METADATA_VERSION = 9
+LIBRARY = f"muscle_ros bag writer; {LIBRARY_IDENTIFIER}"
+COMPRESSIONS = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
+
+
+@dataclass(frozen=True)
+class Duration:
+    """A QoS duration."""
+
+    sec: int
+    nsec: int
+
+
+INFINITE = Duration(9223372036, 854775807)
+"""``RMW_DURATION_INFINITE`` as rosbag2 records it."""
+
+
+@dataclass(frozen=True)
+class Qos:
+    """One offered QoS profile, with rosbag2's version-9 field names and values."""
+
+    history: str = "keep_last"
+    depth: int = 10
+    reliability: str = "reliable"
+    durability: str = "volatile"
+    deadline: Duration = INFINITE
+    lifespan: Duration = INFINITE
+    liveliness: str = "automatic"
+    liveliness_lease_duration: Duration = INFINITE
+    avoid_ros_namespace_conventions: bool = False
+
+
+def qos_profiles_yaml(profiles: Sequence[Qos]) -> str:
+    """Return the ``offered_qos_profiles`` channel metadata text for ``profiles``."""
+    return yaml.safe_dump([asdict(p) for p in profiles], sort_keys=False).rstrip("\n")
+
+
+@dataclass
+class _Topic:
+    name: str
+    type: str
+    qos: tuple[Qos, ...]
+    count: int = 0
+
+
+@dataclass
+class _FileInfo:
+    path: str
+    count: int = 0
+    start: int | None = None
+    end: int = 0
+
+    def as_dict(self) -> dict:
+        return {
+            "path": self.path,
+            "starting_time": {"nanoseconds_since_epoch": self.start or 0},
+            "duration": {"nanoseconds": self.end - (self.start or 0)},
+            "message_count": self.count,
+        }
+
+
+class BagWriter:
+    """Write a rosbag2 bag directory (or, with ``bare=True``, a single ``.mcap`` file).
+
+    ``path`` is the bag directory to create (it must not exist or be empty) or, if ``bare``,
+    the file.  ``compression`` is ``"none"``, ``"zstd"`` or ``"lz4"``; ``chunk_size`` the
+    uncompressed size at which a chunk is finalised; ``max_file_size`` (bytes, 0 for no
+    limit, directory bags only) starts a new ``_N.mcap`` file once exceeded.  I/O errors
+    (``OSError``) propagate.  Use as a context manager or call :meth:`close`.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        *,
+        compression: str = "zstd",
+        chunk_size: int = 1 << 20,
+        bare: bool = False,
+        max_file_size: int = 0,
+        ros_distro: str | None = None,
+    ):
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, not {compression!r}")
+        if bare and max_file_size:
+            raise ValueError("a bare .mcap file cannot be split")
+        self.path = Path(path)
+        self.bare = bare
+        self.compression = compression
+        self.chunk_size = chunk_size
+        self.max_file_size = max_file_size
+        self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO", "jazzy")
+        self._topics: dict[str, _Topic] = {}
+        self._files: list[_FileInfo] = []
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._stream = None
+        self._mcap: Writer | None = None
+        if not bare:
+            self.path.mkdir(parents=True, exist_ok=True)
+            if any(self.path.iterdir()):
+                raise FileExistsError(f"bag directory {self.path} exists and is not empty")
+        self._open_file()
+
+    # -- public API -------------------------------------------------------------------------
+
+    @property
+    def files(self) -> list[Path]:
+        """The MCAP files written so far (the last one is open)."""
+        if self.bare:
+            return [self.path]
+        return [self.path / f.path for f in self._files]
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far, over all topics and files."""
+        return sum(t.count for t in self._topics.values())
+
+    def add_topic(self, topic: str, type_name: str, qos: Qos | Sequence[Qos] = Qos()) -> None:
+        """Declare ``topic`` of ``type_name`` (e.g. ``sensor_msgs/msg/JointState``)."""
+        if topic in self._topics:
+            raise ValueError(f"topic {topic!r} already added")
+        profiles = (qos,) if isinstance(qos, Qos) else tuple(qos)
+        self._topics[topic] = _Topic(topic, normalize_type(type_name), profiles)
+        self._register(self._topics[topic])
+
+    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Append one serialised CDR message to ``topic``."""
+        entry = self._topics.get(topic)
+        if entry is None:
+            raise KeyError(f"unknown topic {topic!r}: call add_topic first")
+        self._mcap.add_message(
+            self._channels[topic],
+            log_time_ns,
+            data,
+            log_time_ns if publish_time_ns is None else publish_time_ns,
+            entry.count,
+        )
+        entry.count += 1
+        info = self._files[-1]
+        info.count += 1
+        info.start = log_time_ns if info.start is None else min(info.start, log_time_ns)
+        info.end = max(info.end, log_time_ns)
+        if self.max_file_size and self._stream.tell() >= self.max_file_size:
+            self.split()
+
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """Write an MCAP Metadata record (e.g. the node's parameter set) to the current file."""
+        if name == "rosbag2":
+            raise ValueError("the 'rosbag2' metadata record is written by the writer itself")
+        self._mcap.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+
+    def flush(self) -> None:
+        """Finalise the open chunk and hand everything written so far to the OS."""
+        self._mcap.flush()
+
+    def split(self) -> None:
+        """Close the current file and continue in the next ``_N.mcap`` file."""
+        if self.bare:
+            raise ValueError("a bare .mcap file cannot be split")
+        self._close_file()
+        self._open_file()
+        for entry in self._topics.values():
+            self._register(entry)
+
+    def close(self) -> None:
+        """Finish the open file and write ``metadata.yaml`` (directory bags)."""
+        if self._mcap is None:
+            return
+        try:
+            self._close_file()
+        finally:
+            self._mcap = None
+        if not self.bare:
+            text = yaml.safe_dump({"rosbag2_bagfile_information": self.bag_info()}, sort_keys=False)
+            tmp = self.path / "metadata.yaml.tmp"
+            tmp.write_text(text, encoding="utf-8")
+            os.replace(tmp, self.path / "metadata.yaml")
+
+    def bag_info(self) -> dict:
+        """Return the rosbag2 bag metadata (the content of ``metadata.yaml``) so far."""
+        starts = [f.start for f in self._files if f.start is not None]
+        start = min(starts) if starts else 0
+        end = max((f.end for f in self._files if f.start is not None), default=0)
+        return {
+            "version": METADATA_VERSION,
+            "storage_identifier": "mcap",
+            "duration": {"nanoseconds": end - start},
+            "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": self.message_count,
+            "topics_with_message_count": [
+                {
+                    "topic_metadata": {
+                        "name": t.name,
+                        "type": t.type,
+                        "serialization_format": "cdr",
+                        "offered_qos_profiles": [asdict(q) for q in t.qos],
+                        "type_description_hash": type_hash(t.type),
+                    },
+                    "message_count": t.count,
+                }
+                for t in self._topics.values()
+            ],
+            "compression_format": "",
+            "compression_mode": "",
+            "relative_file_paths": [f.path for f in self._files],
+            "files": [f.as_dict() for f in self._files],
+            "custom_data": None,
+            "ros_distro": self.ros_distro,
+        }
+
+    def __enter__(self) -> "BagWriter":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- internals --------------------------------------------------------------------------
+
+    def _open_file(self) -> None:
+        if self.bare:
+            path = self.path
+        else:
+            path = self.path / f"{self.path.name}_{len(self._files)}.mcap"
+        self._stream = open(path, "wb")
+        self._files.append(_FileInfo(path.name))
+        self._mcap = Writer(
+            self._stream,
+            chunk_size=self.chunk_size,
+            compression=COMPRESSIONS[self.compression],
+            # No attachments are written: an empty attachment index group is flagged invalid.
+            index_types=IndexType.CHUNK | IndexType.MESSAGE | IndexType.METADATA,
+        )
+        self._mcap.start(profile="ros2", library=LIBRARY)
+        self._schemas = {}
+        self._channels = {}
+
+    def _register(self, entry: _Topic) -> None:
+        schema_id = self._schemas.get(entry.type)
+        if schema_id is None:
+            definition = message_definition(entry.type).encode("utf-8")
+            schema_id = self._mcap.register_schema(entry.type, "ros2msg", definition)
+            self._schemas[entry.type] = schema_id
+        self._channels[entry.name] = self._mcap.register_channel(
+            entry.name,
+            "cdr",
+            schema_id,
+            {"offered_qos_profiles": qos_profiles_yaml(entry.qos), "topic_type_hash": type_hash(entry.type)},
+        )
+
+    def _close_file(self) -> None:
+        try:
+            serialized = yaml.safe_dump(self.bag_info(), sort_keys=False)
+            self._mcap.add_metadata("rosbag2", {"serialized_metadata": serialized})
+            self._mcap.finish()
+            self._stream.flush()
+        finally:
+            self._stream.close()
