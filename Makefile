@@ -1,0 +1,25 @@
+# The README's two commands: `make demo` (the node on a shipped parameter set, driven by a built-in
+# input source) and `make test` (the whole test suite). Both create the virtual environment.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test bench clean
+
+$(BIN)/.installed: setup.py
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@
+
+demo: $(BIN)/.installed
+	$(BIN)/muscle_demo
+
+test: $(BIN)/.installed
+	$(BIN)/python -m pytest -q test
+
+bench: $(BIN)/.installed
+	$(BIN)/python bench/run_all.py
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info

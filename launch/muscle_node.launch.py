@@ -1,0 +1,27 @@
+"""Launch muscle_node with a parameter file (default: the shipped two-muscle example).
+
+    ros2 launch muscle_ros muscle_node.launch.py params_file:=/path/to/params.yaml
+"""
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+
+def generate_launch_description():
+    default = os.path.join(get_package_share_directory("muscle_ros"), "config", "example_two_muscles.yaml")
+    return LaunchDescription([
+        DeclareLaunchArgument("params_file", default_value=default, description="ROS params YAML with muscle_names and muscles.*"),
+        DeclareLaunchArgument("use_sim_time", default_value="false"),
+        Node(
+            package="muscle_ros",
+            executable="muscle_node",
+            name="muscle_node",
+            parameters=[LaunchConfiguration("params_file"), {"use_sim_time": ParameterValue(LaunchConfiguration("use_sim_time"), value_type=bool)}],
+            output="screen",
+        ),
+    ])

@@ -1,0 +1,203 @@
+"""The engine shared by the live node and the offline replay: inputs held per muscle, ticks.
+
+No ROS here. Callers hand in the contents of decoded JointState messages and the clock's time
+in ns; the engine applies the input rules (README, "Inputs"), holds each muscle's latest inputs
+(zero-order hold), treats stale inputs safely, and steps the MuscleBank at each tick.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from .core import MuscleBank, ParameterError
+from .core.bank import BankOutputs
+
+NEVER = -(2**62)  # receive time of an input that never arrived [ns]
+MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
+
+# Rejection and clamping reasons, counted in `Engine.counts` (and shown in diagnostics).
+MISMATCHED_LENGTHS = "mismatched_array_lengths"  # whole message rejected
+UNKNOWN_NAME = "unknown_muscle_name"
+DUPLICATE_NAME = "duplicate_muscle_name"
+NON_FINITE = "non_finite_value"
+INVALID_LENGTH = "non_positive_length"
+CLAMPED = "excitation_clamped_to_0_1"
+
+
+@dataclass
+class Tick:
+    """What one tick computed: the bank's outputs and which muscles ran on substituted inputs."""
+
+    time_ns: int
+    dt: float  # [s]
+    outputs: BankOutputs
+    drive_stale: np.ndarray  # excitation/activation older than input_timeout (or never received): 0 used
+    length_stale: np.ndarray  # L^MT older than input_timeout: last value held, velocity 0
+    length_missing: np.ndarray  # no L^MT received yet: nominal length L_s + L_o cos(alpha_o) used
+
+
+class Engine:
+    """Holds inputs, applies the input rules and steps the bank at each tick.
+
+    muscles: {name: parameter dict}; input_mode: 'excitation' or 'activation';
+    input_timeout [s]: age beyond which an input is stale; velocity_filter_time_constant [s]:
+    low-pass on the velocity differentiated from stamped lengths when a message has none.
+    """
+
+    def __init__(self, muscles: dict, input_mode: str = "excitation", input_timeout: float = 0.1,
+                 velocity_filter_time_constant: float = 0.01, max_step: float | None = None):
+        if not (isinstance(input_timeout, (int, float)) and input_timeout > 0):
+            raise ParameterError(f"input_timeout = {input_timeout!r} [s] must be > 0")
+        kwargs = {} if max_step is None else {"max_step": max_step}
+        self.bank = MuscleBank(muscles, input_mode=input_mode, **kwargs)
+        self.input_timeout = float(input_timeout)
+        self.velocity_filter_time_constant = float(velocity_filter_time_constant)
+        self.counts: Counter = Counter()
+        self._init_inputs()
+
+    def _init_inputs(self):
+        names = self.bank.names
+        n = len(names)
+        self.index = {name: i for i, name in enumerate(names)}
+        self._layouts: dict = {}
+        self.drive = np.zeros(n)
+        self.drive_time = np.full(n, NEVER, np.int64)
+        self.lmt = self.bank.nominal_length()
+        self.vmt = np.zeros(n)
+        self.length_time = np.full(n, NEVER, np.int64)
+        self._stamp = np.full(n, NEVER, np.int64)  # stamp of the last length, for differentiation
+        self.rejected_per_muscle = np.zeros(n, np.int64)
+        self._first_length = False
+        self.last_tick_ns: int | None = None
+
+    @property
+    def names(self) -> list:
+        return self.bank.names
+
+    # ---- inputs ---------------------------------------------------------------------------
+    def _layout(self, names):
+        """(indices of known names, their positions in the message) for a message's name list."""
+        key = tuple(names)
+        cached = self._layouts.get(key)
+        if cached is None:
+            seen, idx, pos, unknown, dup = set(), [], [], 0, 0
+            for j, name in enumerate(key):
+                i = self.index.get(name)
+                if i is None:
+                    unknown += 1
+                elif i in seen:
+                    dup += 1
+                else:
+                    seen.add(i)
+                    idx.append(i)
+                    pos.append(j)
+            cached = (np.array(idx, np.intp), np.array(pos, np.intp), unknown, dup)
+            if len(self._layouts) < 64:
+                self._layouts[key] = cached
+        idx, pos, unknown, dup = cached
+        if unknown:
+            self.counts[UNKNOWN_NAME] += unknown
+        if dup:
+            self.counts[DUPLICATE_NAME] += dup
+        return idx, pos
+
+    def _reject(self, idx, bad, reason):
+        n_bad = int(np.count_nonzero(bad))
+        if n_bad:
+            self.counts[reason] += n_bad
+            np.add.at(self.rejected_per_muscle, idx[bad], 1)
+        return ~bad
+
+    def on_drive(self, names, values, now_ns: int) -> None:
+        """An excitation (or activation) message: values[i] in [0, 1] for muscle names[i]."""
+        values = np.asarray(values, float)
+        if len(values) != len(names):
+            self.counts[MISMATCHED_LENGTHS] += 1
+            return
+        idx, pos = self._layout(names)
+        v = values[pos]
+        ok = self._reject(idx, ~np.isfinite(v), NON_FINITE)
+        idx, v = idx[ok], v[ok]
+        clamped = (v < 0.0) | (v > 1.0)
+        if clamped.any():
+            self.counts[CLAMPED] += int(np.count_nonzero(clamped))
+            v = np.minimum(np.maximum(v, 0.0), 1.0)
+        self.drive[idx] = v
+        self.drive_time[idx] = now_ns
+
+    def on_lengths(self, names, lengths, velocities, stamp_ns: int, now_ns: int) -> None:
+        """A musculotendon_state message: L^MT [m] and dL^MT/dt [m/s] (velocities may be empty:
+        then they are differentiated from stamped lengths and low-passed)."""
+        lengths = np.asarray(lengths, float)
+        velocities = np.asarray(velocities, float)
+        if len(lengths) != len(names) or len(velocities) not in (0, len(names)):
+            self.counts[MISMATCHED_LENGTHS] += 1
+            return
+        idx, pos = self._layout(names)
+        L = lengths[pos]
+        ok = self._reject(idx, ~np.isfinite(L), NON_FINITE)
+        ok &= self._reject(idx, ok & ~(L > 0.0), INVALID_LENGTH)
+        if len(velocities):
+            V = velocities[pos]
+            ok &= self._reject(idx, ok & ~np.isfinite(V), NON_FINITE)
+            idx, L, V = idx[ok], L[ok], V[ok]
+        else:
+            idx, L = idx[ok], L[ok]
+            V = self._differentiate(idx, L, stamp_ns if stamp_ns > 0 else now_ns)
+        if np.any(self.length_time[idx] == NEVER):
+            self._first_length = True
+        self.lmt[idx] = L
+        self.vmt[idx] = V
+        self.length_time[idx] = now_ns
+
+    def _differentiate(self, idx, L, stamp_ns):
+        """Backward difference of stamped lengths, low-passed (first order, time constant tau)."""
+        prev = self._stamp[idx]
+        dt = (stamp_ns - prev) * 1e-9
+        fresh = (prev != NEVER) & (dt > 0.0)
+        raw = np.where(fresh, (L - self.lmt[idx]) / np.where(fresh, dt, 1.0), 0.0)
+        alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
+        self._stamp[idx] = np.maximum(prev, stamp_ns)
+        return self.vmt[idx] + alpha * (raw - self.vmt[idx])
+
+    # ---- ticks ----------------------------------------------------------------------------
+    def tick(self, now_ns: int, nominal_dt: float) -> Tick:
+        """Step every muscle to now_ns with the inputs held so far; nominal_dt [s] is used for
+        the first tick and when the clock did not advance."""
+        dt = nominal_dt if self.last_tick_ns is None else (now_ns - self.last_tick_ns) * 1e-9
+        if not (dt > 0.0):
+            dt = nominal_dt
+        dt = min(dt, MAX_TICK_DT)
+        self.last_tick_ns = now_ns
+        limit = now_ns - int(self.input_timeout * 1e9)
+        drive_stale = self.drive_time < limit
+        length_missing = self.length_time == NEVER
+        length_stale = (self.length_time < limit) & ~length_missing
+        drive = np.where(drive_stale, 0.0, self.drive)
+        vmt = np.where(length_stale, 0.0, self.vmt)
+        if self._first_length:
+            # a muscle's first length: start it (and the bank) at equilibrium there
+            self._first_length = False
+            state = self.bank.state()
+            self.bank.reset(self.lmt, vmt, [state[name]["activation"] for name in self.names])
+        out = self.bank.step(dt, drive, self.lmt, vmt)
+        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing)
+
+    def reset(self) -> BankOutputs:
+        """Every muscle back to equilibrium for the current inputs (activation from excitation 0
+        or from the current activation input)."""
+        a = self.drive if self.bank.input_mode == "activation" else None
+        return self.bank.reset(self.lmt, self.vmt, a)
+
+    # ---- parameters -----------------------------------------------------------------------
+    def set_parameters(self, changes: dict) -> None:
+        """{muscle: {parameter: value}}, applied atomically (ParameterError changes nothing)."""
+        self.bank.set_parameters(changes)
+
+    def set_input_timeout(self, value) -> None:
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and 0 < value < math.inf):
+            raise ParameterError(f"input_timeout = {value!r} [s] must be > 0")
+        self.input_timeout = float(value)

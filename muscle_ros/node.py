@@ -1,0 +1,330 @@
+"""muscle_node: the ROS 2 node. A thin layer: topics, parameters, services and diagnostics around
+the Engine (engine.py), which holds the inputs and steps the muscle models.
+
+    ros2 run muscle_ros muscle_node --ros-args --params-file config/example_two_muscles.yaml
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+
+import numpy as np
+import rclpy
+import rclpy.experimental
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from . import cdr
+from .core import ParameterError
+from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
+from .core.params import ALL_NAMES, validate_muscle
+from .engine import Engine
+from .node_parameters import NODE_PARAMETERS, check_node_value, coerce_muscle_value, muscle_parameter, split_muscle_parameter
+
+OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
+# Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
+# old inputs in front of the newest.
+INPUT_QOS = qos_profile_sensor_data
+DETAIL_TOPICS = ("muscle_activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
+EMPTY = np.empty(0)
+
+
+class TimingStats:
+    """Tick intervals and compute times (steady clock) for the diagnostics period."""
+
+    def __init__(self):
+        self.overruns_total = 0
+        self._clear()
+
+    def _clear(self):
+        self.intervals, self.compute = [], []
+        self.overruns = 0
+
+    def record(self, interval_s, compute_s, period_s):
+        if interval_s is not None:
+            self.intervals.append(interval_s)
+        self.compute.append(compute_s)
+        if compute_s > period_s or (interval_s is not None and interval_s > 1.5 * period_s):
+            self.overruns += 1
+            self.overruns_total += 1
+
+    def take(self):
+        """Summary of the period, then start a new one."""
+        iv, cp = np.array(self.intervals), np.array(self.compute)
+        summary = {
+            "ticks": len(cp),
+            "achieved_rate_hz": 1.0 / iv.mean() if iv.size else 0.0,
+            "interval_p50_ms": np.percentile(iv, 50) * 1e3 if iv.size else 0.0,
+            "interval_p99_ms": np.percentile(iv, 99) * 1e3 if iv.size else 0.0,
+            "compute_p99_ms": np.percentile(cp, 99) * 1e3 if cp.size else 0.0,
+            "overruns": self.overruns,
+            "overruns_total": self.overruns_total,
+        }
+        self._clear()
+        return summary
+
+
+class MuscleNode(Node):
+    """Subscribes excitation (or activation) and musculotendon_state, publishes tendon_force,
+    muscle_state (and detail topics) every tick; see the README for the full interface."""
+
+    def __init__(self, **kwargs):
+        super().__init__("muscle_node", **kwargs)
+        self.settings = {name: self._declare(name, default, read_only, doc) for name, (default, read_only, doc) in NODE_PARAMETERS.items()}
+        names = self.declare_parameter(
+            "muscle_names", [""], ParameterDescriptor(read_only=True, description="the muscles, in the order of every output")
+        ).value
+        names = [n for n in names if n]
+        if not names:
+            raise ParameterError("muscle_names is empty: give the muscles, e.g. with --params-file config/example_two_muscles.yaml")
+        muscles = {name: self._declare_muscle(name) for name in names}
+        self.engine = Engine(
+            muscles,
+            input_mode=self.settings["input_mode"],
+            input_timeout=self.settings["input_timeout"],
+            velocity_filter_time_constant=self.settings["velocity_filter_time_constant"],
+            max_step=self.settings["max_step"],
+        )
+        # Fill in every default so the parameter list shows the complete, effective set.
+        self.set_parameters([rclpy.parameter.Parameter(muscle_parameter(m, k), value=v)
+                             for m, values in self.engine.bank.params.items() for k, v in values.items()])
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        drive_topic = self.settings["input_mode"]  # 'excitation' or 'activation'
+        self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
+        self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
+        self.pub_force = self.create_publisher(JointState, "tendon_force", OUTPUT_QOS)
+        self.pub_state = self.create_publisher(JointState, "muscle_state", OUTPUT_QOS)
+        self.pub_details = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in DETAIL_TOPICS]
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+
+        self.timing = TimingStats()
+        self._last_tick_wall = None
+        self._flags_period = np.zeros(len(names), np.uint8)
+        self._counts_reported = {}
+        self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
+        self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
+        self.get_logger().info(
+            f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and 'musculotendon_state'"
+        )
+
+    # ---- parameters -----------------------------------------------------------------------
+    def _declare(self, name, default, read_only, doc):
+        descriptor = ParameterDescriptor(description=doc, read_only=read_only, dynamic_typing=isinstance(default, float))
+        value = self.declare_parameter(name, default, descriptor).value
+        checked = check_node_value(name, value)
+        if type(checked) is not type(value):  # an integer in YAML for a double: store the double
+            self.set_parameters([rclpy.parameter.Parameter(name, value=checked)])
+        return checked
+
+    def _declare_muscle(self, muscle):
+        """Declare every parameter of one muscle; return the values given (for validation)."""
+        given = {}
+        for key in ALL_NAMES:
+            descriptor = ParameterDescriptor(dynamic_typing=True, description=f"muscle {muscle}: {key}")
+            value = self.declare_parameter(muscle_parameter(muscle, key), None, descriptor).value
+            if value is not None:
+                given[key] = coerce_muscle_value(muscle, key, value)
+        return validate_muscle(muscle, given)
+
+    def _on_set_parameters(self, params):
+        """Validate a whole request, then apply it between two ticks (this runs in the executor)."""
+        if self.settings["lock_parameters"]:
+            return SetParametersResult(successful=False, reason="parameters are locked (lock_parameters: true)")
+        changes, node_values = {}, {}
+        try:
+            for p in params:
+                split = split_muscle_parameter(p.name)
+                if split is not None:
+                    muscle, key = split
+                    if muscle not in self.engine.index:
+                        raise ParameterError(f"unknown muscle '{muscle}' in {p.name}; muscles: {self.engine.names}")
+                    changes.setdefault(muscle, {})[key] = coerce_muscle_value(muscle, key, p.value)
+                elif p.name in NODE_PARAMETERS:
+                    node_values[p.name] = check_node_value(p.name, p.value)
+                elif p.name != "use_sim_time":
+                    raise ParameterError(f"parameter {p.name!r} cannot be changed at runtime")
+            if changes:
+                self.engine.set_parameters(changes)  # validates everything first: all or nothing
+        except ParameterError as e:
+            self.get_logger().warning(f"rejected parameter change: {e}")
+            return SetParametersResult(successful=False, reason=str(e))
+        for name, value in node_values.items():
+            self._apply_node_value(name, value)
+        return SetParametersResult(successful=True)
+
+    def _apply_node_value(self, name, value):
+        changed = self.settings.get(name) != value
+        self.settings[name] = value
+        if name == "rate_hz" and changed:
+            self.destroy_timer(self._timer)
+            self._timer = self.create_timer(1.0 / value, self._on_tick)
+        elif name == "input_timeout":
+            self.engine.set_input_timeout(value)
+        elif name == "velocity_filter_time_constant":
+            self.engine.velocity_filter_time_constant = value
+        elif name == "max_step":
+            self.engine.bank.max_step = value
+
+    # ---- inputs ---------------------------------------------------------------------------
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _decode(self, data):
+        try:
+            return cdr.decode_joint_state(data)
+        except Exception as e:  # noqa: BLE001 - a malformed message is counted, never raised
+            self.engine.counts["undecodable_message"] += 1
+            self.get_logger().warning(f"undecodable JointState ({e})", throttle_duration_sec=5.0)
+            return None
+
+    def _on_drive(self, data):
+        msg = self._decode(data)
+        if msg is not None:
+            self.engine.on_drive(msg.names, msg.position, self._now_ns())
+
+    def _on_lengths(self, data):
+        msg = self._decode(data)
+        if msg is not None:
+            stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
+            self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp, self._now_ns())
+
+    # ---- ticks ----------------------------------------------------------------------------
+    def _on_tick(self):
+        wall = time.perf_counter()
+        now = self._now_ns()
+        period = 1.0 / self.settings["rate_hz"]
+        tick = self.engine.tick(now, period)
+        self._publish(tick)
+        self._flags_period |= tick.outputs.input_flags
+        interval = None if self._last_tick_wall is None else wall - self._last_tick_wall
+        self._last_tick_wall = wall
+        self.timing.record(interval, time.perf_counter() - wall, period)
+
+    def _publish(self, tick):
+        out, names = tick.outputs, self.engine.names
+        sec, nsec = divmod(tick.time_ns, 1_000_000_000)
+        self.pub_force.publish(cdr.encode_joint_state(sec, nsec, "", names, EMPTY, EMPTY, out.tendon_force))
+        self.pub_state.publish(cdr.encode_joint_state(sec, nsec, "", names, out.fiber_length, out.fiber_velocity, out.tendon_force))
+        if self.settings["publish_details"]:
+            for pub, (pos, eff) in zip(self.pub_details, ((out.activation, EMPTY), (out.pennation_angle, EMPTY),
+                                                          (EMPTY, out.active_fiber_force), (EMPTY, out.passive_fiber_force))):
+                pub.publish(cdr.encode_joint_state(sec, nsec, "", names, pos, EMPTY, eff))
+
+    def close(self):
+        """Release what the node holds outside ROS (nothing yet besides ROS entities)."""
+
+    # ---- services -------------------------------------------------------------------------
+    def _on_reset(self, request, response):
+        self.engine.reset()
+        response.success = True
+        response.message = f"{len(self.engine.names)} muscles reset to equilibrium at the current inputs"
+        self.get_logger().info(response.message)
+        return response
+
+    # ---- diagnostics ----------------------------------------------------------------------
+    def _publish_diagnostics(self):
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [self._timing_status(), self._input_status(), *self._muscle_statuses()]
+        self.pub_diag.publish(msg)
+
+    @staticmethod
+    def _status(name, level, message, values):
+        return DiagnosticStatus(level=level, name=f"muscle_node: {name}", message=message, hardware_id="muscle_ros",
+                                values=[KeyValue(key=k, value=f"{v:.4g}" if isinstance(v, float) else str(v)) for k, v in values.items()])
+
+    def _timing_status(self):
+        t = self.timing.take()
+        t["rate_hz"] = self.settings["rate_hz"]
+        level = DiagnosticStatus.WARN if t["overruns"] else DiagnosticStatus.OK
+        return self._status("timing", level, f"{t['overruns']} overruns in the last period" if t["overruns"] else "on time", t)
+
+    def _input_status(self):
+        e = self.engine
+        now = self._now_ns()
+        limit = now - int(e.input_timeout * 1e9)
+        drive_stale = int(np.count_nonzero(e.drive_time < limit))
+        missing = int(np.count_nonzero(e.length_time == -(2**62)))
+        length_stale = int(np.count_nonzero(e.length_time < limit))
+        counts = dict(e.counts)
+        new = {k: v - self._counts_reported.get(k, 0) for k, v in counts.items() if v != self._counts_reported.get(k, 0)}
+        self._counts_reported = counts
+        if length_stale:
+            level, message = DiagnosticStatus.ERROR, f"{length_stale} muscles without a recent musculotendon_state (lengths held{', never received' if missing else ''})"
+        elif drive_stale:
+            level, message = DiagnosticStatus.WARN, f"{drive_stale} muscles without a recent {e.bank.input_mode}: treated as 0, forces relax"
+        elif new:
+            level, message = DiagnosticStatus.WARN, "rejected or clamped inputs: " + ", ".join(f"{k} {v}" for k, v in new.items())
+        else:
+            level, message = DiagnosticStatus.OK, "inputs fresh"
+        values = {"stale_drive": drive_stale, "stale_length": length_stale, "never_received_length": missing,
+                  "input_timeout_s": e.input_timeout, **{f"total_{k}": v for k, v in counts.items()}}
+        return self._status("inputs", level, message, values)
+
+    def _muscle_statuses(self):
+        """One status per muscle that had a problem in the period (none when all is well)."""
+        e, flags = self.engine, self._flags_period
+        self._flags_period = np.zeros_like(flags)
+        now = self._now_ns()
+        limit = now - int(e.input_timeout * 1e9)
+        bad = (flags != 0) | (e.drive_time < limit) | (e.length_time < limit)
+        statuses = []
+        for i in np.flatnonzero(bad):
+            problems = []
+            if e.length_time[i] < limit:
+                problems.append("length stale")
+            if e.drive_time[i] < limit:
+                problems.append(f"{e.bank.input_mode} stale")
+            if flags[i] & DRIVE_CLAMPED:
+                problems.append("input clamped")
+            if flags[i] & (SOLVER_FAILED | FORCE_HELD):
+                problems.append("solver held the state")
+            level = DiagnosticStatus.ERROR if e.length_time[i] < limit else DiagnosticStatus.WARN
+            statuses.append(self._status(f"muscle {e.names[i]}", level, ", ".join(problems) or "inputs altered",
+                                         {"input_flags": int(flags[i]), "rejected_inputs": int(e.rejected_per_muscle[i])}))
+        return statuses
+
+
+def main(argv=None):
+    """Console entry point: muscle_node [--executor events|single] --ros-args ...
+
+    SIGINT and SIGTERM stop the node cleanly (a recording is closed properly)."""
+    argv = sys.argv if argv is None else argv
+    parser = argparse.ArgumentParser(prog="muscle_node", description=__doc__.splitlines()[0])
+    parser.add_argument("--executor", choices=("events", "single"), default="events",
+                        help="rclpy.experimental.EventsExecutor (default, less CPU) or SingleThreadedExecutor")
+    args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = MuscleNode()
+        executor = rclpy.experimental.EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop:  # spin_once, not spin(): EventsExecutor.spin() never returns to Python
+            executor.spin_once(timeout_sec=0.1)
+    except ParameterError as e:
+        print(f"muscle_node: invalid parameters: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

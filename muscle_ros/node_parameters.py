@@ -1,0 +1,85 @@
+"""The node's ROS parameters: names, defaults, descriptors, and the checks of runtime changes.
+
+Per muscle: `muscles.<name>.<parameter>` with the core's names (core/params.py). Node-level
+parameters are in NODE_PARAMETERS. Numbers may be written as integers in YAML (`1000`).
+"""
+from __future__ import annotations
+
+import math
+
+from .core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError
+
+# name: (default, read_only, description). read_only ones are fixed at start-up.
+NODE_PARAMETERS = {
+    "rate_hz": (1000.0, False, "tick rate [Hz] on the node's clock (ROS time: use_sim_time works)"),
+    "input_mode": ("excitation", True, "'excitation' (topic excitation, through activation dynamics) or 'activation' (topic activation)"),
+    "input_timeout": (0.1, False, "age [s] beyond which an input is stale (excitation -> 0, length held)"),
+    "velocity_filter_time_constant": (0.01, False, "low-pass [s] on dL^MT/dt differentiated from stamped lengths"),
+    "max_step": (0.002, False, "longest integration step [s]; slower ticks take substeps"),
+    "publish_details": (True, False, "also publish muscle_activation, pennation_angle, active_fiber_force, passive_fiber_force"),
+    "diagnostics_period": (1.0, True, "period [s] of /diagnostics"),
+    "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
+    "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),
+    "record.compression": ("zstd", False, "chunk compression of recordings: none, zstd or lz4"),
+}
+RATE_LIMITS = (1.0, 10000.0)  # [Hz]
+COMPRESSIONS = ("none", "zstd", "lz4")
+
+
+def muscle_parameter(muscle: str, key: str) -> str:
+    return f"muscles.{muscle}.{key}"
+
+
+def split_muscle_parameter(name: str):
+    """'muscles.<muscle>.<key>' -> (muscle, key), or None for any other name."""
+    if not name.startswith("muscles."):
+        return None
+    muscle, _, key = name[len("muscles."):].rpartition(".")
+    return (muscle, key) if muscle and key in ALL_NAMES else None
+
+
+def coerce_muscle_value(muscle: str, key: str, value):
+    """A ROS parameter value as the core expects it: integers become doubles for numeric keys."""
+    if key in NUMERIC and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if key in STRINGS and not isinstance(value, str):
+        raise ParameterError(f"muscle '{muscle}': {key} = {value!r} must be a string, one of {list(STRINGS[key])}")
+    return value
+
+
+def check_node_value(name: str, value):
+    """The value of a node-level parameter in canonical type, or ParameterError with the range."""
+    if name == "rate_hz":
+        v = _number(name, value)
+        lo, hi = RATE_LIMITS
+        if not lo <= v <= hi:
+            raise ParameterError(f"rate_hz = {value!r} [Hz] is outside the allowed range [{lo:g}, {hi:g}]")
+        return v
+    if name in ("input_timeout", "velocity_filter_time_constant", "max_step", "diagnostics_period"):
+        v = _number(name, value)
+        if not 0.0 < v < math.inf:
+            raise ParameterError(f"{name} = {value!r} [s] must be in (0, inf)")
+        return v
+    if name == "input_mode":
+        if value not in ("excitation", "activation"):
+            raise ParameterError(f"input_mode = {value!r} is not one of ['excitation', 'activation']")
+        return value
+    if name in ("publish_details", "lock_parameters"):
+        if not isinstance(value, bool):
+            raise ParameterError(f"{name} = {value!r} must be true or false")
+        return value
+    if name == "record.compression":
+        if value not in COMPRESSIONS:
+            raise ParameterError(f"record.compression = {value!r} is not one of {list(COMPRESSIONS)}")
+        return value
+    if name == "record.path":
+        if not isinstance(value, str):
+            raise ParameterError(f"record.path = {value!r} must be a string")
+        return value
+    raise ParameterError(f"unknown parameter {name!r}")
+
+
+def _number(name, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{name} = {value!r} must be a number")
+    return float(value)

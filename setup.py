@@ -1,0 +1,38 @@
+"""ament_python package muscle_ros; also installable with pip alone (no ROS installation)."""
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "muscle_ros"
+# In a sourced ROS installation (ROS_DISTRO set) rclpy and the message packages come from ROS;
+# elsewhere they are the ROS 2 Jazzy builds published as Python wheels.
+ROS_WHEELS = [] if os.environ.get("ROS_DISTRO") else ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"]
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    description="Real-time muscle and tendon forces for ROS 2",
+    packages=find_packages(exclude=["test", "test.*", "bench", "scripts"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
+    ],
+    python_requires=">=3.10",
+    install_requires=["setuptools", "numpy", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
+    extras_require={
+        "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
+                 "psutil", "colcon-common-extensions", "colcon-ros"],
+        "plot": ["matplotlib"],
+    },
+    zip_safe=True,
+    entry_points={
+        "console_scripts": [
+            "muscle_node = muscle_ros.node:main",
+            "muscle_import_osim = muscle_ros.osim_import:main",
+            "muscle_demo = muscle_ros.demo:main",
+        ],
+    },
+)

@@ -1,0 +1,94 @@
+"""Test harness for tests that start ROS: an isolated domain per test, the node as a separate
+process (its console entry point, as a user runs it), and discovery waited for, never slept."""
+from __future__ import annotations
+
+import itertools
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+import yaml
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+_domains = itertools.count((os.getpid() * 7) % 60)
+
+
+def next_domain() -> int:
+    """A ROS_DOMAIN_ID for one test (1-100), distinct from the previous tests of this run."""
+    return 1 + next(_domains) % 100
+
+
+def node_command() -> list:
+    """The muscle_node console script next to this Python (pip install -e), else the module."""
+    script = Path(sys.executable).parent / "muscle_node"
+    return [str(script)] if script.exists() else [sys.executable, "-m", "muscle_ros.node"]
+
+
+def write_params(path: Path, muscles: dict, node_name: str = "muscle_node", **node_params) -> Path:
+    doc = {node_name: {"ros__parameters": {**node_params, "muscle_names": list(muscles), "muscles": muscles}}}
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+class RosTest:
+    """One test's ROS world: its domain, an rclpy context and node, and the node processes it started."""
+
+    def __init__(self, tmp_path: Path):
+        self.domain = next_domain()
+        self.tmp_path = tmp_path
+        self.env = {**os.environ, "ROS_DOMAIN_ID": str(self.domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=self.domain)
+        self.node = Node("test_driver", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.procs: list[subprocess.Popen] = []
+
+    def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300) -> subprocess.Popen:
+        cmd = ["timeout", "-k", "5", str(timeout_s), *node_command(), "--ros-args", "--params-file", str(params_file), *ros_args]
+        log = open(self.tmp_path / f"node{len(self.procs)}.log", "w")
+        proc = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT)
+        self.procs.append(proc)
+        return proc
+
+    def node_log(self, i: int = 0) -> str:
+        return (self.tmp_path / f"node{i}.log").read_text()
+
+    def spin_until(self, predicate, timeout_s: float = 20.0, what: str = "condition"):
+        deadline = time.monotonic() + timeout_s
+        while not predicate():
+            if time.monotonic() > deadline:
+                logs = "\n".join(self.node_log(i) for i in range(len(self.procs)))
+                raise AssertionError(f"timed out after {timeout_s} s waiting for {what}; node log:\n{logs}")
+            for p in self.procs:
+                if p.poll() is not None and p.returncode not in (0, None):
+                    raise AssertionError(f"node exited with {p.returncode}:\n{self.node_log(self.procs.index(p))}")
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_for(self, seconds: float, each=None):
+        """Keep the graph running for `seconds` (calling `each()` every iteration, e.g. to publish)."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if each is not None:
+                each()
+            self.executor.spin_once(timeout_sec=0.002)
+
+    def close(self):
+        for p in self.procs:
+            if p.poll() is None:
+                p.terminate()
+        for p in self.procs:
+            try:
+                p.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+

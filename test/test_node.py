@@ -1,0 +1,261 @@
+"""muscle_node as a user runs it: a separate process started with --ros-args --params-file,
+driven over ROS from this test process."""
+import math
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from muscle_ros.core import MuscleBank
+from ros_harness import RosTest, write_params
+
+RIGID = {
+    "simple": {"model": "1a", "max_isometric_force": 500.0},
+    "pennate": {"model": "1b", "max_isometric_force": 800.0, "optimal_fiber_length": 0.08, "tendon_slack_length": 0.2, "pennation_angle_at_optimal": 0.3},
+    "vastus": {"model": "2b", "max_isometric_force": 2500.0, "optimal_fiber_length": 0.09, "tendon_slack_length": 0.15, "pennation_angle_at_optimal": 0.05},
+}
+ELASTIC = {
+    "soleus": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 3549.0, "optimal_fiber_length": 0.05, "tendon_slack_length": 0.25, "pennation_angle_at_optimal": 0.436},
+    "short": {"model": "3a", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.10, "tendon_slack_length": 0.03},
+}
+
+
+@pytest.fixture
+def ros(tmp_path):
+    world = RosTest(tmp_path)
+    yield world
+    world.close()
+
+
+class Driver:
+    """Publishes inputs to the node under test and keeps what it publishes."""
+
+    def __init__(self, ros, drive_topic="excitation"):
+        self.ros = ros
+        n = ros.node
+        self.pub_drive = n.create_publisher(JointState, drive_topic, 10)
+        self.pub_len = n.create_publisher(JointState, "musculotendon_state", 10)
+        self.forces, self.states, self.diagnostics = [], [], []
+        n.create_subscription(JointState, "tendon_force", self.forces.append, 100)
+        n.create_subscription(JointState, "muscle_state", self.states.append, 100)
+        n.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
+
+    def wait_connected(self):
+        self.ros.spin_until(lambda: self.pub_drive.get_subscription_count() > 0 and self.pub_len.get_subscription_count() > 0
+                            and self.ros.node.count_publishers("tendon_force") > 0, what="the node's topics")
+
+    def send(self, names, drive=None, lmt=None, vmt=None):
+        if drive is not None:
+            self.pub_drive.publish(JointState(name=list(names), position=[float(x) for x in drive]))
+        if lmt is not None:
+            self.pub_len.publish(JointState(name=list(names), position=[float(x) for x in lmt],
+                                            velocity=[] if vmt is None else [float(x) for x in vmt]))
+
+    def run(self, seconds, names, drive, lmt, vmt=None):
+        """Publish the same inputs for `seconds` (about 500 Hz) and return the last force message."""
+        self.ros.spin_for(seconds, lambda: self.send(names, drive, lmt, vmt))
+        return self.forces[-1]
+
+    def status(self, name):
+        for msg in reversed(self.diagnostics):
+            for s in msg.status:
+                if s.name == f"muscle_node: {name}":
+                    return s
+        return None
+
+
+def test_rigid_forces_equal_the_core(ros):
+    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation")
+    ros.start_node(params)
+    d = Driver(ros, "activation")
+    d.wait_connected()
+    names = list(RIGID)
+    a, lmt, vmt = [0.7, 0.4, 0.9], [0.3, 0.27, 0.25], [0.0, 0.1, -0.2]
+    last = d.run(1.0, names, a, lmt, vmt)
+    assert list(last.name) == names
+    bank = MuscleBank(RIGID, input_mode="activation")
+    bank.reset(lmt, vmt, a)
+    expected = bank.step(1e-3, a, lmt, vmt).tendon_force  # rigid tendons: no state but activation
+    np.testing.assert_allclose(last.effort, expected, rtol=1e-12)
+    # muscle_state: fibre length, fibre velocity, tendon force (CEINMS convention)
+    s = d.states[-1]
+    out = bank.step(1e-3, a, lmt, vmt)
+    np.testing.assert_allclose(s.position, out.fiber_length, rtol=1e-12)
+    np.testing.assert_allclose(s.velocity, out.fiber_velocity, rtol=1e-12)
+    np.testing.assert_allclose(s.effort, out.tendon_force, rtol=1e-12)
+
+
+def test_elastic_forces_settle_at_the_core_equilibrium(ros):
+    params = write_params(ros.tmp_path / "p.yaml", ELASTIC)
+    ros.start_node(params)
+    d = Driver(ros)
+    d.wait_connected()
+    names, u, lmt = list(ELASTIC), [0.6, 0.3], [0.30, 0.135]
+    last = d.run(1.5, names, u, lmt, [0.0, 0.0])  # activation settles in < 0.5 s
+    expected = MuscleBank(ELASTIC).reset(lmt, [0.0, 0.0], u).tendon_force
+    np.testing.assert_allclose(last.effort, expected, rtol=1e-6)
+    stamp = last.header.stamp.sec + last.header.stamp.nanosec * 1e-9
+    assert stamp > 0  # stamped with the tick's time
+
+
+def test_integer_yaml_values_load(ros):
+    text = """muscle_node:
+  ros__parameters:
+    rate_hz: 500
+    input_timeout: 1
+    muscle_names: [m]
+    muscles:
+      m: {model: 1a, max_isometric_force: 1000}
+"""
+    (ros.tmp_path / "p.yaml").write_text(text)
+    ros.start_node(ros.tmp_path / "p.yaml")
+    d = Driver(ros)
+    d.wait_connected()
+    ros.spin_until(lambda: len(d.forces) > 20, what="forces")
+    client = AsyncParameterClient(ros.node, "muscle_node")
+    assert client.wait_for_services(10.0)
+    fut = client.get_parameters(["rate_hz", "muscles.m.max_isometric_force", "muscles.m.min_activation"])
+    ros.spin_until(fut.done)
+    values = [v for v in fut.result().values]
+    assert values[0].type == ParameterType.PARAMETER_DOUBLE and values[0].double_value == 500.0
+    assert values[1].type == ParameterType.PARAMETER_DOUBLE and values[1].double_value == 1000.0
+    assert values[2].double_value == 0.01  # defaults are filled in and visible
+
+
+def test_invalid_parameter_file_exits_with_a_clear_error(ros):
+    bad = {"m": {"model": "3b", "max_isometric_force": -1.0, "optimal_fiber_length": 0.1, "tendon_slack_length": 0.2}}
+    proc = ros.start_node(write_params(ros.tmp_path / "p.yaml", bad))
+    assert proc.wait(timeout=60) == 2
+    log = ros.node_log()
+    assert "invalid parameters" in log and "max_isometric_force = -1.0" in log and "(0, inf)" in log
+    assert "Traceback" not in log
+
+
+def test_set_parameters_accepted_rejected_and_atomic(ros):
+    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation")
+    ros.start_node(params)
+    d = Driver(ros, "activation")
+    d.wait_connected()
+    names, a, lmt = list(RIGID), [0.5, 0.5, 0.5], [0.3, 0.27, 0.25]
+    before = d.run(0.3, names, a, lmt, [0, 0, 0]).effort[0]
+    assert before == pytest.approx(250.0, rel=1e-12)  # 1a: a F_o (Eq 1)
+    client = AsyncParameterClient(ros.node, "muscle_node")
+    assert client.wait_for_services(10.0)
+
+    def call(fut):
+        ros.spin_until(fut.done, what="a parameter service")
+        return fut.result().results if hasattr(fut.result(), "results") else fut.result().result
+
+    ok = call(client.set_parameters([Parameter("muscles.simple.max_isometric_force", value=1000.0)]))
+    assert ok[0].successful
+    after = d.run(0.3, names, a, lmt, [0, 0, 0]).effort[0]
+    assert after == pytest.approx(500.0, rel=1e-12)
+    bad = call(client.set_parameters([Parameter("muscles.simple.max_isometric_force", value=-3.0)]))
+    assert not bad[0].successful
+    assert "simple" in bad[0].reason and "max_isometric_force = -3.0" in bad[0].reason and "(0, inf)" in bad[0].reason
+    # atomically: one valid and one invalid value -> nothing changes
+    res = call(client.set_parameters_atomically([Parameter("muscles.simple.max_isometric_force", value=2000.0),
+                                                 Parameter("muscles.vastus.optimal_fiber_length", value=0.0)]))
+    assert not res.successful and "optimal_fiber_length" in res.reason
+    assert d.run(0.3, names, a, lmt, [0, 0, 0]).effort[0] == pytest.approx(500.0, rel=1e-12)
+    fut = client.get_parameters(["muscles.simple.max_isometric_force"])
+    ros.spin_until(fut.done)
+    assert fut.result().values[0].double_value == 1000.0
+    # read-only ones are refused by ROS itself, with a reason
+    ro = call(client.set_parameters([Parameter("muscle_names", value=["x"])]))
+    assert not ro[0].successful and "read-only" in ro[0].reason
+    rate = call(client.set_parameters([Parameter("rate_hz", value=0.0)]))
+    assert not rate[0].successful and "rate_hz" in rate[0].reason
+
+
+def test_reset_service(ros):
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", ELASTIC))
+    d = Driver(ros)
+    d.wait_connected()
+    cli = ros.node.create_client(Trigger, "/muscle_node/reset")
+    assert cli.wait_for_service(timeout_sec=10.0)
+    d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0])
+    fut = cli.call_async(Trigger.Request())
+    ros.spin_until(fut.done)
+    assert fut.result().success and "2 muscles" in fut.result().message
+    # after the reset, activation restarts from excitation 0 (min_activation): force drops
+    high = d.forces[-1].effort[0]
+    low = d.run(0.02, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0]).effort[0]
+    assert low < high
+
+
+def test_bad_messages_are_counted_and_never_reach_the_forces(ros):
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation", diagnostics_period=0.2, input_timeout=10.0))
+    d = Driver(ros, "activation")
+    d.wait_connected()
+    names, a, lmt = list(RIGID), [0.5, 0.5, 0.5], [0.3, 0.27, 0.25]
+    good = d.run(0.3, names, a, lmt, [0, 0, 0]).effort
+
+    def bad():
+        d.send(["simple", "nobody"], [math.nan, 0.3])  # NaN rejected, unknown name rejected
+        d.pub_drive.publish(JointState(name=["simple", "vastus"], position=[0.4]))  # mismatched lengths
+        d.send(["pennate"], [7.0])  # clamped to 1
+        d.send(["vastus"], lmt=[-1.0], vmt=[0.0])  # negative length rejected
+        d.send(names, lmt=lmt, vmt=[0, 0, 0])
+
+    ros.spin_for(0.6, bad)
+    last = d.forces[-1].effort
+    assert np.all(np.isfinite(last))
+    assert last[0] == good[0]  # NaN held the last valid activation
+    assert last[1] == pytest.approx(800.0 * good[1] / (0.5 * 800.0), rel=1e-12)  # clamped to a = 1
+    assert last[2] == good[2]  # the negative length never reached the force
+    s = d.status("inputs")
+    values = {kv.key: kv.value for kv in s.values}
+    for key in ("total_non_finite_value", "total_unknown_muscle_name", "total_mismatched_array_lengths",
+                "total_excitation_clamped_to_0_1", "total_non_positive_length"):
+        assert int(values[key]) > 0, key
+
+
+def test_stale_inputs_relax_the_force_and_are_reported(ros):
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", {"simple": RIGID["simple"]}, input_timeout=0.05, diagnostics_period=0.2))
+    d = Driver(ros)
+    d.wait_connected()
+    high = d.run(0.5, ["simple"], [1.0], [0.3], [0.0]).effort[0]
+    assert high > 0.9 * 500.0
+    # excitation stops, lengths continue: excitation is taken as 0 and the force relaxes
+    d.run(1.2, ["simple"], None, [0.3], [0.0])
+    # a -> min_activation at the deactivation rate (tau_deact / (0.5 + 1.5 a), 0.097 s near a = 0.01)
+    assert d.forces[-1].effort[0] == pytest.approx(0.01 * 500.0, rel=1e-2)
+    assert d.status("inputs").level == DiagnosticStatus.WARN
+    # lengths stop too: ERROR; both come back: OK again, without a reset
+    ros.spin_for(0.5)
+    assert d.status("inputs").level == DiagnosticStatus.ERROR
+    d.run(0.6, ["simple"], [1.0], [0.3], [0.0])
+    assert d.forces[-1].effort[0] > 0.9 * 500.0 and d.status("inputs").level == DiagnosticStatus.OK
+
+
+def test_sim_time_ticks_follow_clock(ros):
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", {"simple": RIGID["simple"]}, rate_hz=100.0, input_timeout=10.0), "-p", "use_sim_time:=true")
+    d = Driver(ros)
+    clock = ros.node.create_publisher(Clock, "/clock", 10)
+    d.wait_connected()
+    ros.spin_until(lambda: clock.get_subscription_count() > 0, what="/clock subscriber")
+    t = [1000.0]
+
+    def advance():
+        t[0] += 0.001
+        sec = int(t[0])
+        clock.publish(Clock(clock=Time(sec=sec, nanosec=int(round((t[0] - sec) * 1e9)))))
+        d.send(["simple"], [0.5], [0.3], [0.0])
+
+    ros.spin_for(1.5, advance)
+    assert len(d.forces) > 10
+    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in d.forces])
+    assert np.all((stamps >= 1000.0) & (stamps <= t[0] + 1e-9))  # stamped in sim time
+    steps = np.diff(stamps)
+    assert np.median(steps) == pytest.approx(0.01, abs=1e-6)  # 100 Hz of sim time
+    n = len(d.forces)
+    ros.spin_for(0.5)  # the clock stops: no ticks
+    assert len(d.forces) <= n + 1
