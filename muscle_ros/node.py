@@ -9,6 +9,7 @@ import argparse
 import signal
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import rclpy
@@ -20,13 +21,14 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
+from std_srvs.srv import SetBool, Trigger
 
 from . import cdr
 from .core import ParameterError
 from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
 from .engine import Engine
+from .recording import CONTROL_ROLE, NodeRecorder
 from .node_parameters import NODE_PARAMETERS, check_node_value, coerce_muscle_value, muscle_parameter, split_muscle_parameter
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
@@ -99,13 +101,18 @@ class MuscleNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         drive_topic = self.settings["input_mode"]  # 'excitation' or 'activation'
-        self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
-        self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
+        self.sub_drive = self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
+        self.sub_lengths = self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
         self.pub_force = self.create_publisher(JointState, "tendon_force", OUTPUT_QOS)
         self.pub_state = self.create_publisher(JointState, "muscle_state", OUTPUT_QOS)
         self.pub_details = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in DETAIL_TOPICS]
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_service(SetBool, "~/record", self._on_record)
+        self.recorder = None
+        self._record_error = ""
+        if self.settings["record.path"]:
+            self._start_recording(self.settings["record.path"])
 
         self.timing = TimingStats()
         self._last_tick_wall = None
@@ -158,6 +165,8 @@ class MuscleNode(Node):
         except ParameterError as e:
             self.get_logger().warning(f"rejected parameter change: {e}")
             return SetParametersResult(successful=False, reason=str(e))
+        if self.recorder is not None:
+            self.recorder.record_control({"event": "set_parameters", "parameters": {p.name: _plain(p.value) for p in params}}, self._now_ns())
         for name, value in node_values.items():
             self._apply_node_value(name, value)
         return SetParametersResult(successful=True)
@@ -174,6 +183,10 @@ class MuscleNode(Node):
             self.engine.velocity_filter_time_constant = value
         elif name == "max_step":
             self.engine.bank.max_step = value
+        elif name == "record.path" and changed:
+            self._stop_recording()
+            if value:
+                self._start_recording(value)
 
     # ---- inputs ---------------------------------------------------------------------------
     def _now_ns(self) -> int:
@@ -188,15 +201,20 @@ class MuscleNode(Node):
             return None
 
     def _on_drive(self, data):
+        now = self._now_ns()
         msg = self._decode(data)
+        if self.recorder is not None:
+            self.recorder.record(self.settings["input_mode"], data, now, _stamp_ns(msg, now))
         if msg is not None:
-            self.engine.on_drive(msg.names, msg.position, self._now_ns())
+            self.engine.on_drive(msg.names, msg.position, now)
 
     def _on_lengths(self, data):
+        now = self._now_ns()
         msg = self._decode(data)
+        if self.recorder is not None:
+            self.recorder.record("musculotendon_state", data, now, _stamp_ns(msg, now))
         if msg is not None:
-            stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
-            self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp, self._now_ns())
+            self.engine.on_lengths(msg.names, msg.position, msg.velocity, _stamp_ns(msg, 0), now)
 
     # ---- ticks ----------------------------------------------------------------------------
     def _on_tick(self):
@@ -213,18 +231,85 @@ class MuscleNode(Node):
     def _publish(self, tick):
         out, names = tick.outputs, self.engine.names
         sec, nsec = divmod(tick.time_ns, 1_000_000_000)
-        self.pub_force.publish(cdr.encode_joint_state(sec, nsec, "", names, EMPTY, EMPTY, out.tendon_force))
-        self.pub_state.publish(cdr.encode_joint_state(sec, nsec, "", names, out.fiber_length, out.fiber_velocity, out.tendon_force))
+        messages = [("tendon_force", self.pub_force, (EMPTY, EMPTY, out.tendon_force)),
+                    ("muscle_state", self.pub_state, (out.fiber_length, out.fiber_velocity, out.tendon_force))]
         if self.settings["publish_details"]:
-            for pub, (pos, eff) in zip(self.pub_details, ((out.activation, EMPTY), (out.pennation_angle, EMPTY),
-                                                          (EMPTY, out.active_fiber_force), (EMPTY, out.passive_fiber_force))):
-                pub.publish(cdr.encode_joint_state(sec, nsec, "", names, pos, EMPTY, eff))
+            messages += [(role, pub, arrays) for role, pub, arrays in zip(DETAIL_TOPICS, self.pub_details, (
+                (out.activation, EMPTY, EMPTY), (out.pennation_angle, EMPTY, EMPTY),
+                (EMPTY, EMPTY, out.active_fiber_force), (EMPTY, EMPTY, out.passive_fiber_force)))]
+        for role, pub, (position, velocity, effort) in messages:
+            data = cdr.encode_joint_state(sec, nsec, "", names, position, velocity, effort)
+            pub.publish(data)
+            if self.recorder is not None:
+                self.recorder.record(role, data, tick.time_ns)
 
     def close(self):
-        """Release what the node holds outside ROS (nothing yet besides ROS entities)."""
+        """Close the recording, if any (called on SIGINT/SIGTERM)."""
+        self._stop_recording()
+
+    # ---- recording ------------------------------------------------------------------------
+    def _parameter_snapshot(self) -> dict:
+        """The node's complete, effective parameters, nested as in a ROS params file."""
+        out = {"use_sim_time": self.get_parameter("use_sim_time").value}
+        for name, value in self.settings.items():
+            group, _, key = name.rpartition(".")
+            (out.setdefault(group, {}) if group else out)[key or name] = value
+        out["muscle_names"] = list(self.engine.names)
+        out["muscles"] = {m: dict(p) for m, p in self.engine.bank.params.items()}
+        return out
+
+    def _start_recording(self, path) -> str:
+        """Start recording to `path` (or `path`_N when a bag is already there); return the path."""
+        target, n = Path(path), 1
+        while target.exists() and (not target.is_dir() or any(target.iterdir())):
+            target, n = Path(f"{path}_{n}"), n + 1
+        topics = {self.settings["input_mode"]: self.sub_drive.topic_name, "musculotendon_state": self.sub_lengths.topic_name,
+                  "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
+                  **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
+                  CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
+        self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(), self._parameter_snapshot(),
+                                     compression=self.settings["record.compression"])
+        if self.recorder.status == "failed":
+            self._record_error = f"recording to {target} failed: {self.recorder.error}"
+            self.get_logger().error(self._record_error)
+            self.recorder = None
+            return ""
+        self._record_error = ""
+        self.get_logger().info(f"recording to {target}")
+        return str(target)
+
+    def _stop_recording(self):
+        if self.recorder is not None:
+            recorder, self.recorder = self.recorder, None
+            recorder.close()
+            self.get_logger().info(f"recording closed: {recorder.path} ({recorder.written} messages, {recorder.dropped} dropped)")
+
+    def _check_recorder(self):
+        """A recorder that failed while running (disk full...) is stopped and reported."""
+        if self.recorder is not None and self.recorder.status == "failed":
+            self._record_error = f"recording to {self.recorder.path} stopped: {self.recorder.error}"
+            self.get_logger().error(self._record_error)
+            self.recorder = None
+
+    def _on_record(self, request, response):
+        if not request.data:
+            was = self.recorder.path if self.recorder is not None else None
+            self._stop_recording()
+            response.success, response.message = True, f"recording closed: {was}" if was else "was not recording"
+        elif self.recorder is not None:
+            response.success, response.message = True, f"already recording to {self.recorder.path}"
+        elif not self.settings["record.path"]:
+            response.success, response.message = False, "record.path is empty: set it to the bag directory to write"
+        else:
+            path = self._start_recording(self.settings["record.path"])
+            response.success = bool(path)
+            response.message = f"recording to {path}" if path else self._record_error
+        return response
 
     # ---- services -------------------------------------------------------------------------
     def _on_reset(self, request, response):
+        if self.recorder is not None:
+            self.recorder.record_control({"event": "reset"}, self._now_ns())
         self.engine.reset()
         response.success = True
         response.message = f"{len(self.engine.names)} muscles reset to equilibrium at the current inputs"
@@ -235,7 +320,8 @@ class MuscleNode(Node):
     def _publish_diagnostics(self):
         msg = DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.status = [self._timing_status(), self._input_status(), *self._muscle_statuses()]
+        self._check_recorder()
+        msg.status = [self._timing_status(), self._input_status(), self._recording_status(), *self._muscle_statuses()]
         self.pub_diag.publish(msg)
 
     @staticmethod
@@ -248,6 +334,15 @@ class MuscleNode(Node):
         t["rate_hz"] = self.settings["rate_hz"]
         level = DiagnosticStatus.WARN if t["overruns"] else DiagnosticStatus.OK
         return self._status("timing", level, f"{t['overruns']} overruns in the last period" if t["overruns"] else "on time", t)
+
+    def _recording_status(self):
+        if self.recorder is not None:
+            r = self.recorder
+            level = DiagnosticStatus.WARN if r.dropped else DiagnosticStatus.OK
+            return self._status("recording", level, f"recording to {r.path}", {"written": r.written, "dropped": r.dropped})
+        if self._record_error:
+            return self._status("recording", DiagnosticStatus.ERROR, self._record_error, {})
+        return self._status("recording", DiagnosticStatus.OK, "not recording", {})
 
     def _input_status(self):
         e = self.engine
@@ -293,6 +388,19 @@ class MuscleNode(Node):
             statuses.append(self._status(f"muscle {e.names[i]}", level, ", ".join(problems) or "inputs altered",
                                          {"input_flags": int(flags[i]), "rejected_inputs": int(e.rejected_per_muscle[i])}))
         return statuses
+
+
+def _stamp_ns(msg, default: int) -> int:
+    """A decoded message's header stamp [ns], or `default` when it has none."""
+    if msg is None:
+        return default
+    stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
+    return stamp if stamp > 0 else default
+
+
+def _plain(value):
+    """A parameter value as plain Python (arrays as lists) for JSON."""
+    return list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else value
 
 
 def main(argv=None):

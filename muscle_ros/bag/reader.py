@@ -48,6 +48,7 @@ class BagMessage(NamedTuple):
     log_time_ns: int
     publish_time_ns: int
     data: bytes
+    sequence: int = 0
 
 
 class TopicInfo(NamedTuple):
@@ -176,16 +177,19 @@ class _McapFile:
             raise BagError(f"{self.path}: message on unknown channel {record.channel_id}")
         schema = self.schemas.get(channel.schema_id)
         return BagMessage(
-            channel.topic, schema.name if schema else "", record.log_time, record.publish_time, record.data
+            channel.topic, schema.name if schema else "", record.log_time, record.publish_time, record.data,
+            record.sequence,
         )
 
-    def messages(self) -> Iterator[BagMessage]:
-        """Yield the messages of this file in log-time order."""
+    def messages(self, order: str = "log_time") -> Iterator[BagMessage]:
+        """Yield the messages of this file in log-time order, or in sequence order (order="sequence",
+        for recordings whose sequence numbers are global across topics, such as muscle_node's)."""
+        by_sequence = order == "sequence"
         if self._scanned is not None:
-            yield from self._scanned
+            yield from sorted(self._scanned, key=lambda m: m.sequence) if by_sequence else self._scanned
             return
         try:
-            for _schema, _channel, record in self._reader.iter_messages(log_time_order=True):
+            for _schema, _channel, record in self._reader.iter_messages(log_time_order=not by_sequence):
                 yield self._message(record)
         except BagError:
             raise
@@ -280,10 +284,14 @@ class BagReader:
         """Messages readable from the bag."""
         return sum(sum(f.counts.values()) for f in self._files)
 
-    def messages(self, topics: Iterable[str] | None = None) -> Iterator[BagMessage]:
-        """Yield the messages (optionally only of ``topics``) in log-time order across files."""
+    def messages(self, topics: Iterable[str] | None = None, order: str = "log_time") -> Iterator[BagMessage]:
+        """Yield the messages (optionally only of ``topics``) across files, in log-time order or in
+        the order of their sequence numbers (order="sequence")."""
+        if order not in ("log_time", "sequence"):
+            raise ValueError(f"order = {order!r} is not 'log_time' or 'sequence'")
         wanted = None if topics is None else set(topics)
-        merged = heapq.merge(*(f.messages() for f in self._files), key=lambda m: m.log_time_ns)
+        key = (lambda m: m.sequence) if order == "sequence" else (lambda m: m.log_time_ns)
+        merged = heapq.merge(*(f.messages(order) for f in self._files), key=key)
         for message in merged:
             if wanted is None or message.topic in wanted:
                 yield message

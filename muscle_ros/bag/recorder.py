@@ -90,12 +90,13 @@ class Recorder:
         """``"running"``, ``"closed"`` or ``"failed"``."""
         return self._state
 
-    def submit(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> bool:
+    def submit(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None,
+               sequence: int | None = None) -> bool:
         """Queue one serialised message; return whether it was accepted.  Never blocks or raises."""
         if self._state != "running" or topic not in self._topics or self._queue.qsize() >= self.queue_size:
             self._rejected += 1
             return False
-        self._queue.put((topic, data, log_time_ns, publish_time_ns))
+        self._queue.put((topic, data, log_time_ns, publish_time_ns, sequence))
         return True
 
     def close(self, timeout: float | None = None) -> None:

@@ -154,8 +154,9 @@ class BagWriter:
         self._topics[topic] = _Topic(topic, normalize_type(type_name), profiles)
         self._register(self._topics[topic])
 
-    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
-        """Append one serialised CDR message to ``topic``."""
+    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None,
+              sequence: int | None = None) -> None:
+        """Append one serialised CDR message to ``topic``; ``sequence`` defaults to the topic's count."""
         entry = self._topics.get(topic)
         if entry is None:
             raise KeyError(f"unknown topic {topic!r}: call add_topic first")
@@ -164,7 +165,7 @@ class BagWriter:
             log_time_ns,
             data,
             log_time_ns if publish_time_ns is None else publish_time_ns,
-            entry.count,
+            entry.count if sequence is None else sequence,
         )
         entry.count += 1
         info = self._files[-1]

@@ -1,0 +1,90 @@
+"""What muscle_node records, and how (the format muscle_replay reads back).
+
+A recording is a rosbag2 bag (bag/writer.py) holding:
+- every input message as received: log time = receive time on the node's clock [ns], publish
+  time = its header stamp;
+- every output message of every tick: log time = publish time = the tick's time;
+- the topic CONTROL_TOPIC (std_msgs/String, JSON): {"event": "set_parameters", "parameters":
+  {name: value}} for each accepted parameter change and {"event": "reset"} for each ~/reset;
+- an MCAP metadata record METADATA_NAME with the node's complete parameter set at the start
+  (`parameters`: a ROS params YAML file), the node's name, and the topic of each role.
+Every message's MCAP sequence number is global across topics: it is the order in which the
+node's executor handled them, so a replay knows exactly which inputs each tick saw.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+
+import yaml
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import String
+
+from .bag.recorder import Recorder
+
+FORMAT_VERSION = "1"
+METADATA_NAME = "muscle_ros"
+JOINT_STATE = "sensor_msgs/msg/JointState"
+INPUT_ROLES = ("excitation", "activation", "musculotendon_state")
+OUTPUT_ROLES = ("tendon_force", "muscle_state", "muscle_activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
+CONTROL_ROLE = "control"
+CONTROL_TYPE = "std_msgs/msg/String"
+
+
+def params_yaml(node_name: str, parameters: dict) -> str:
+    """A ROS params file for one node: {node_name: {ros__parameters: parameters}}."""
+    return yaml.safe_dump({node_name: {"ros__parameters": parameters}}, sort_keys=False)
+
+
+def encode_control(event: dict) -> bytes:
+    return serialize_message(String(data=json.dumps(event, sort_keys=True)))
+
+
+def decode_control(data: bytes) -> dict:
+    return json.loads(deserialize_message(data, String).data)
+
+
+class NodeRecorder:
+    """The node's recording: a Recorder with its topics, a global sequence, and the metadata.
+
+    topics: {role: resolved topic name} for the input roles in use, the output roles and
+    CONTROL_ROLE. Never raises; failures show in `status` and `error`.
+    """
+
+    def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0):
+        self.topics = dict(topics)
+        types = {name: (CONTROL_TYPE if role == CONTROL_ROLE else JOINT_STATE) for role, name in self.topics.items()}
+        metadata = {METADATA_NAME: {
+            "format_version": FORMAT_VERSION,
+            "node": node_name,
+            "parameters": params_yaml(node_name, parameters),
+            "topics": json.dumps(self.topics, sort_keys=True),
+        }}
+        self.path = path
+        self._sequence = itertools.count()
+        self._recorder = Recorder(path, types, compression=compression, flush_period=flush_period, metadata=metadata)
+
+    @property
+    def status(self) -> str:
+        return self._recorder.status
+
+    @property
+    def error(self):
+        return self._recorder.error
+
+    @property
+    def dropped(self) -> int:
+        return self._recorder.dropped
+
+    @property
+    def written(self) -> int:
+        return self._recorder.written
+
+    def record(self, role: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        self._recorder.submit(self.topics[role], data, log_time_ns, publish_time_ns, next(self._sequence))
+
+    def record_control(self, event: dict, log_time_ns: int) -> None:
+        self.record(CONTROL_ROLE, encode_control(event), log_time_ns)
+
+    def close(self) -> None:
+        self._recorder.close()
