@@ -29,7 +29,7 @@ from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
 from .engine import Engine
 from .recording import CONTROL_ROLE, NodeRecorder
-from .node_parameters import NODE_PARAMETERS, check_node_value, coerce_muscle_value, muscle_parameter, split_muscle_parameter
+from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
 # Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
@@ -147,46 +147,23 @@ class MuscleNode(Node):
         """Validate a whole request, then apply it between two ticks (this runs in the executor)."""
         if self.settings["lock_parameters"]:
             return SetParametersResult(successful=False, reason="parameters are locked (lock_parameters: true)")
-        changes, node_values = {}, {}
+        previous = dict(self.settings)
+        values = {p.name: _plain(p.value) for p in params}
         try:
-            for p in params:
-                split = split_muscle_parameter(p.name)
-                if split is not None:
-                    muscle, key = split
-                    if muscle not in self.engine.index:
-                        raise ParameterError(f"unknown muscle '{muscle}' in {p.name}; muscles: {self.engine.names}")
-                    changes.setdefault(muscle, {})[key] = coerce_muscle_value(muscle, key, p.value)
-                elif p.name in NODE_PARAMETERS:
-                    node_values[p.name] = check_node_value(p.name, p.value)
-                elif p.name != "use_sim_time":
-                    raise ParameterError(f"parameter {p.name!r} cannot be changed at runtime")
-            if changes:
-                self.engine.set_parameters(changes)  # validates everything first: all or nothing
+            applied = apply_changes(self.engine, self.settings, values)
         except ParameterError as e:
             self.get_logger().warning(f"rejected parameter change: {e}")
             return SetParametersResult(successful=False, reason=str(e))
         if self.recorder is not None:
-            self.recorder.record_control({"event": "set_parameters", "parameters": {p.name: _plain(p.value) for p in params}}, self._now_ns())
-        for name, value in node_values.items():
-            self._apply_node_value(name, value)
-        return SetParametersResult(successful=True)
-
-    def _apply_node_value(self, name, value):
-        changed = self.settings.get(name) != value
-        self.settings[name] = value
-        if name == "rate_hz" and changed:
+            self.recorder.record_control({"event": "set_parameters", "parameters": values}, self._now_ns())
+        if "rate_hz" in applied and applied["rate_hz"] != previous["rate_hz"]:
             self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / value, self._on_tick)
-        elif name == "input_timeout":
-            self.engine.set_input_timeout(value)
-        elif name == "velocity_filter_time_constant":
-            self.engine.velocity_filter_time_constant = value
-        elif name == "max_step":
-            self.engine.bank.max_step = value
-        elif name == "record.path" and changed:
+            self._timer = self.create_timer(1.0 / applied["rate_hz"], self._on_tick)
+        if "record.path" in applied and applied["record.path"] != previous["record.path"]:
             self._stop_recording()
-            if value:
-                self._start_recording(value)
+            if applied["record.path"]:
+                self._start_recording(applied["record.path"])
+        return SetParametersResult(successful=True)
 
     # ---- inputs ---------------------------------------------------------------------------
     def _now_ns(self) -> int:

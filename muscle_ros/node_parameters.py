@@ -83,3 +83,33 @@ def _number(name, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"{name} = {value!r} must be a number")
     return float(value)
+
+
+def apply_changes(engine, settings: dict, values: dict) -> dict:
+    """Validate {parameter name: value} as one request and apply it to `engine` and `settings`;
+    all or nothing (ParameterError, with the reason, changes nothing). Returns the node-level
+    values applied. Shared by the node and the replay, so they cannot apply a change differently.
+    """
+    changes, node_values = {}, {}
+    for name, value in values.items():
+        split = split_muscle_parameter(name)
+        if split is not None:
+            muscle, key = split
+            if muscle not in engine.index:
+                raise ParameterError(f"unknown muscle '{muscle}' in {name}; muscles: {engine.names}")
+            changes.setdefault(muscle, {})[key] = coerce_muscle_value(muscle, key, value)
+        elif name in NODE_PARAMETERS:
+            node_values[name] = check_node_value(name, value)
+        elif name != "use_sim_time":
+            raise ParameterError(f"parameter {name!r} cannot be changed at runtime")
+    if changes:
+        engine.set_parameters(changes)  # validates every muscle first: all or nothing
+    for name, value in node_values.items():
+        settings[name] = value
+        if name == "input_timeout":
+            engine.set_input_timeout(value)
+        elif name == "velocity_filter_time_constant":
+            engine.velocity_filter_time_constant = value
+        elif name == "max_step":
+            engine.bank.max_step = value
+    return node_values
