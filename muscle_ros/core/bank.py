@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -29,6 +29,8 @@ FORCE_HELD = 32  # a non-finite result: the last finite outputs are held
 DEFAULT_MAX_STEP = 0.002  # [s]
 MAX_LENGTH_FACTOR = 3.0  # an L^MT above 3 (L_s + L_o) is not a real length (units? a torn muscle?)
 MAX_SPEED = 1e3  # |dL^MT/dt| above this [m/s] is clamped (and flagged VELOCITY_HELD)
+# 0-d arrays: numpy combines them with arrays faster than Python floats (~0.15 µs a call).
+_ZERO, _ONE, _MAX_SPEED, _GAMMA = np.array(0.0), np.array(1.0), np.array(MAX_SPEED), np.array(elastic.GAMMA)
 
 
 def curve_family(name):
@@ -52,6 +54,8 @@ class GroupParams:
             arrays["max_length"] = MAX_LENGTH_FACTOR * (arrays["tendon_slack_length"] + arrays["optimal_fiber_length"])
             arrays["vmax_lo"] = arrays["max_contraction_velocity"] * arrays["optimal_fiber_length"]
             arrays["min_fiber_length"] = pennation.minimum_fiber_length(arrays["optimal_fiber_length"], arrays["w"], arrays["maximum_pennation_angle"])
+            arrays["w2"] = arrays["w"] * arrays["w"]
+            arrays.update(elastic.derived_parameters(arrays["optimal_fiber_length"]))
         self.__dict__.update(arrays)
 
     def take(self, idx):
@@ -81,6 +85,10 @@ class BankOutputs:
     input_flags: np.ndarray = field(default=None)  # bits DRIVE_CLAMPED ... FORCE_HELD
 
     FIELDS = ("tendon_force", "fiber_length", "fiber_velocity", "activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
+
+
+# MuscleBank._evaluate builds BankOutputs positionally from rows in FIELDS order.
+assert BankOutputs.FIELDS == tuple(f.name for f in fields(BankOutputs))[: len(BankOutputs.FIELDS)]
 
 
 class MuscleBank:
@@ -126,7 +134,10 @@ class MuscleBank:
             self.groups.append(Group(kernel, curve_family(sorted_keys[start][1]), slice(start, end), GroupParams(internal[start:end])))
             start = end
         self._all = GroupParams(internal)
-        self._out = {k: np.zeros(len(order)) for k in BankOutputs.FIELDS}
+        # Outputs are written into one (field, muscle) buffer: one copy and one finiteness check a step.
+        self._buf = np.zeros((len(BankOutputs.FIELDS), len(order)))
+        self._out = dict(zip(BankOutputs.FIELDS, self._buf))
+        self._elastic = [g for g in self.groups if g.kernel == "elastic"]
 
     @property
     def size(self) -> int:
@@ -163,6 +174,7 @@ class MuscleBank:
         self._drive = a.copy()
         self._L = np.zeros(n)
         self._v = np.zeros(n)
+        self._history = np.zeros((4, n))  # elastic.step's predictor history (lead, lead, gap, gap)
         for g in self.groups:
             if g.kernel == "elastic":
                 s = g.sl
@@ -204,25 +216,42 @@ class MuscleBank:
     def step(self, dt: float, drive, lmt, vmt) -> BankOutputs:
         """Advance all muscles by dt [s] with inputs held at these values (bank order):
         drive = excitation or activation in [0, 1], lmt = L^MT [m], vmt = dL^MT/dt [m/s]."""
-        lmt, vmt, flags = self._sanitize_geometry(self._internal(np.asarray(lmt, float)), self._internal(np.asarray(vmt, float)))
-        drive = self._sanitize_drive(self._internal(np.asarray(drive, float)), flags)
+        lmt = self._internal(np.array(lmt, float))  # copies: the caller may reuse its arrays
+        vmt = self._internal(np.array(vmt, float))
+        drive = self._internal(np.array(drive, float))
+        p = self._all
+        # Fast check (NaN fails every comparison); the sanitisers run only when something is wrong.
+        ok = (lmt > _ZERO) & (lmt <= p.max_length) & (np.abs(vmt) <= _MAX_SPEED) & (drive >= _ZERO) & (drive <= _ONE)
+        if np.count_nonzero(ok) == ok.size:
+            flags = np.zeros(lmt.shape, np.uint8)
+        else:
+            lmt, vmt, flags = self._sanitize_geometry(lmt, vmt)
+            drive = self._sanitize_drive(drive, flags)
         n = max(1, math.ceil(dt / self.max_step - 1e-9))
         h = dt / n
         lmt0 = self._lmt
         a_start = self._a
         for k in range(1, n + 1):
-            lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
-            lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
+            if n == 1:
+                lmt_a, lmt_b = lmt0, lmt
+            else:
+                lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
+                lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
             a_stage, a_end = self._activation_path(a_start, drive, h, k, n)
-            for g in self.groups:
-                if g.kernel != "elastic":
-                    continue
+            for g in self._elastic:
                 s = g.sl
-                L, v, ok = elastic.step(self._L[s], self._v[s], lmt_a[s], lmt_b[s], a_stage[s], a_end[s], h, g.p, g.curves)
+                history = self._history[:, s]
+                L, v, ok, lead, gap = elastic.step(self._L[s], self._v[s], lmt_a[s], lmt_b[s], a_stage[s], a_end[s], h, g.p, g.curves, history)
+                history[1], history[3] = history[0], history[2]
                 good = ok & np.isfinite(L)
-                flags[s] |= SOLVER_FAILED * (~good).astype(np.uint8)
-                self._L[s] = np.where(good, L, self._L[s])
-                self._v[s] = np.where(good, v, self._v[s])
+                if np.count_nonzero(good) == good.size:
+                    self._L[s], self._v[s], history[0], history[2] = L, v, lead, gap
+                else:
+                    flags[s] |= SOLVER_FAILED * (~good).astype(np.uint8)
+                    self._L[s] = np.where(good, L, self._L[s])
+                    self._v[s] = np.where(good, v, self._v[s])
+                    history[0] = np.where(good & np.isfinite(lead), lead, 0.0)
+                    history[2] = np.where(good & np.isfinite(gap), gap, 0.0)
             self._a = a_end
         self._lmt, self._vmt, self._drive = lmt, vmt, drive
         return self._evaluate(lmt, vmt, flags)
@@ -232,7 +261,10 @@ class MuscleBank:
         p = self._all
         if self.input_mode == "activation":
             # a(t) is an input: linear from the previous call's value to the new one.
-            target = np.minimum(np.maximum(drive, p.min_activation), 1.0)
+            target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
+            if n == 1:  # the general formulas with k = n = 1, without their exact no-ops
+                a1 = a_start + (target - a_start)
+                return a_start + _GAMMA * (a1 - a_start), a1
             a0 = a_start + (k - 1) / n * (target - a_start)
             a1 = a_start + k / n * (target - a_start)
             return a0 + elastic.GAMMA * (a1 - a0), a1
@@ -258,17 +290,17 @@ class MuscleBank:
             out["fiber_velocity"][s] = v
             out["active_fiber_force"][s] = fce
             out["passive_fiber_force"][s] = fpe
-            out["pennation_angle"][s] = np.arccos(np.minimum(cos, 1.0))
+            out["pennation_angle"][s] = np.arccos(np.minimum(cos, _ONE))
         out["activation"][:] = a
-        values = {k: self._external(v).copy() for k, v in out.items()}
-        finite = np.logical_and.reduce([np.isfinite(v) for v in values.values()]) & (values["tendon_force"] >= 0.0)
+        buf = self._buf.copy() if self._identity else self._buf[:, self._inverse]
         flags = self._external(flags)
-        if not finite.all():
-            flags = flags | FORCE_HELD * (~finite).astype(np.uint8)
-            for k, v in values.items():
-                v[~finite] = 0.0 if self._last is None else self._last[k][~finite]
-        self._last = values
-        return BankOutputs(**values, input_flags=flags)
+        finite = np.isfinite(buf)
+        if np.count_nonzero(finite) != finite.size or np.count_nonzero(buf[0] >= _ZERO) != buf.shape[1]:
+            bad = ~(np.logical_and.reduce(finite, axis=0) & (buf[0] >= 0.0))
+            flags = flags | FORCE_HELD * bad.astype(np.uint8)
+            buf[:, bad] = 0.0 if self._last is None else self._last[:, bad]
+        self._last = buf
+        return BankOutputs(*buf, input_flags=flags)
 
     # ---- runtime changes ------------------------------------------------------------------
     def set_parameters(self, changes: dict):
@@ -305,3 +337,4 @@ class MuscleBank:
                 s = g.sl
                 self._L[s] = np.maximum(L[s], g.p.min_fiber_length)
                 self._v[s] = elastic.fiber_velocity(self._L[s], self._lmt[s], self._a[s], g.p, g.curves)[0]
+                self._history[:, s] = 0.0
