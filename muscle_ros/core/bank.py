@@ -27,6 +27,11 @@ SOLVER_FAILED = 16  # Newton did not converge (never seen; the state is then kep
 FORCE_HELD = 32  # a non-finite result: the last finite outputs are held
 
 DEFAULT_MAX_STEP = 0.002  # [s]
+# An internal step moves any muscle's activation by at most this much: a tick during a fast
+# activation transient takes equal substeps (at most MAX_ACTIVATION_SUBSTEPS), which keeps the
+# error right after a hard excitation step near that of a smooth input.
+MAX_ACTIVATION_STEP = 0.02
+MAX_ACTIVATION_SUBSTEPS = 16
 MAX_LENGTH_FACTOR = 3.0  # an L^MT above 3 (L_s + L_o) is not a real length (units? a torn muscle?)
 MAX_SPEED = 1e3  # |dL^MT/dt| above this [m/s] is clamped (and flagged VELOCITY_HELD)
 # 0-d arrays: numpy combines them with arrays faster than Python floats (~0.15 µs a call).
@@ -227,34 +232,59 @@ class MuscleBank:
         else:
             lmt, vmt, flags = self._sanitize_geometry(lmt, vmt)
             drive = self._sanitize_drive(drive, flags)
-        n = max(1, math.ceil(dt / self.max_step - 1e-9))
-        h = dt / n
+        n = self._substeps(drive, dt)
+        n_max = int(np.max(n)) if n.size else 1
         lmt0 = self._lmt
         a_start = self._a
-        for k in range(1, n + 1):
-            if n == 1:
-                lmt_a, lmt_b = lmt0, lmt
-            else:
-                lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
-                lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
-            a_stage, a_end = self._activation_path(a_start, drive, h, k, n)
-            for g in self._elastic:
-                s = g.sl
-                history = self._history[:, s]
-                L, v, ok, lead, gap = elastic.step(self._L[s], self._v[s], lmt_a[s], lmt_b[s], a_stage[s], a_end[s], h, g.p, g.curves, history)
-                history[1], history[3] = history[0], history[2]
-                good = ok & np.isfinite(L)
-                if np.count_nonzero(good) == good.size:
-                    self._L[s], self._v[s], history[0], history[2] = L, v, lead, gap
-                else:
-                    flags[s] |= SOLVER_FAILED * (~good).astype(np.uint8)
-                    self._L[s] = np.where(good, L, self._L[s])
-                    self._v[s] = np.where(good, v, self._v[s])
-                    history[0] = np.where(good & np.isfinite(lead), lead, 0.0)
-                    history[2] = np.where(good & np.isfinite(gap), gap, 0.0)
-            self._a = a_end
+        if n_max == 1:
+            self._advance(lmt0, lmt, a_start, drive, dt, 1, 1, None, flags)
+        else:
+            h = dt / n  # each muscle its own substep: its result never depends on the others
+            span = lmt - lmt0
+            for k in range(1, n_max + 1):
+                active = None if k <= int(np.min(n)) else k <= n
+                lmt_a = lmt0 + (k - 1) / n * span
+                lmt_b = np.where(k >= n, lmt, lmt0 + np.minimum(k, n) / n * span)
+                self._advance(lmt_a, lmt_b, a_start, drive, h, k, n, active, flags)
         self._lmt, self._vmt, self._drive = lmt, vmt, drive
         return self._evaluate(lmt, vmt, flags)
+
+    def _substeps(self, drive, dt):
+        """Substeps per muscle: dt / max_step, and enough that no activation moves by more than
+        MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason)."""
+        p = self._all
+        target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
+        change = np.abs(target - self._a)
+        if self.input_mode == "excitation":  # the first-order response over dt, at its initial rate
+            tau = activation.time_constant(self._a, target, p.activation_time_constant, p.deactivation_time_constant)
+            change = change * (1.0 - np.exp(-dt / tau))
+        by_activation = np.minimum(np.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)
+        return np.maximum(by_activation, max(1, math.ceil(dt / self.max_step - 1e-9))).astype(np.int64)
+
+    def _advance(self, lmt_a, lmt_b, a_start, drive, h, k, n, active, flags):
+        """Substep k of n (n, h: scalars or per-muscle arrays) from L^MT lmt_a to lmt_b; only the
+        `active` muscles (None = all) take it."""
+        a_stage, a_end = self._activation_path(a_start, drive, h, k, n)
+        for g in self._elastic:
+            s = g.sl
+            history = self._history[:, s]
+            L, v, ok, lead, gap = elastic.step(self._L[s], self._v[s], lmt_a[s], lmt_b[s], a_stage[s], a_end[s],
+                                               h if np.ndim(h) == 0 else h[s], g.p, g.curves, history)
+            good = ok & np.isfinite(L)
+            if active is None and np.count_nonzero(good) == good.size:
+                history[1], history[3] = history[0], history[2]
+                self._L[s], self._v[s], history[0], history[2] = L, v, lead, gap
+                continue
+            taking = np.ones(good.shape, bool) if active is None else active[s]
+            flags[s] |= SOLVER_FAILED * (~good & taking).astype(np.uint8)
+            good &= taking
+            history[1] = np.where(taking, history[0], history[1])
+            history[3] = np.where(taking, history[2], history[3])
+            self._L[s] = np.where(good, L, self._L[s])
+            self._v[s] = np.where(good, v, self._v[s])
+            history[0] = np.where(good & np.isfinite(lead), lead, np.where(taking, 0.0, history[0]))
+            history[2] = np.where(good & np.isfinite(gap), gap, np.where(taking, 0.0, history[2]))
+        self._a = a_end if active is None else np.where(active, a_end, self._a)
 
     def _activation_path(self, a_start, drive, h, k, n):
         """Activation at t + gamma h and t + h of substep k of n (self._a is the value at t)."""
@@ -262,11 +292,11 @@ class MuscleBank:
         if self.input_mode == "activation":
             # a(t) is an input: linear from the previous call's value to the new one.
             target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
-            if n == 1:  # the general formulas with k = n = 1, without their exact no-ops
+            if np.ndim(n) == 0 and n == 1:  # the general formulas with k = n = 1, without their exact no-ops
                 a1 = a_start + (target - a_start)
                 return a_start + _GAMMA * (a1 - a_start), a1
             a0 = a_start + (k - 1) / n * (target - a_start)
-            a1 = a_start + k / n * (target - a_start)
+            a1 = a_start + np.minimum(k, n) / n * (target - a_start)
             return a0 + elastic.GAMMA * (a1 - a0), a1
         u = np.minimum(np.maximum(drive, p.min_activation), 1.0)
         rate = activation.exponential_midpoint(self._a, u, h, p.activation_time_constant, p.deactivation_time_constant)
