@@ -139,6 +139,9 @@ class MuscleBank:
             self.groups.append(Group(kernel, curve_family(sorted_keys[start][1]), slice(start, end), GroupParams(internal[start:end])))
             start = end
         self._all = GroupParams(internal)
+        # the shortest activation time constant any muscle can have [s]: tau_act (0.5 + 1.5 a) and
+        # tau_deact / (0.5 + 1.5 a) are at least half of tau_act and tau_deact
+        self._fastest_tau = 0.5 * float(min(self._all.activation_time_constant.min(), self._all.deactivation_time_constant.min()))
         # Outputs are written into one (field, muscle) buffer: one copy and one finiteness check a step.
         self._buf = np.zeros((len(BankOutputs.FIELDS), len(order)))
         self._out = dict(zip(BankOutputs.FIELDS, self._buf))
@@ -233,11 +236,18 @@ class MuscleBank:
             lmt, vmt, flags = self._sanitize_geometry(lmt, vmt)
             drive = self._sanitize_drive(drive, flags)
         n = self._substeps(drive, dt)
-        n_max = int(np.max(n)) if n.size else 1
+        n_max = int(np.max(n))
         lmt0 = self._lmt
         a_start = self._a
-        if n_max == 1:
-            self._advance(lmt0, lmt, a_start, drive, dt, 1, 1, None, flags)
+        if np.ndim(n) == 0:
+            h = dt / n
+            for k in range(1, n + 1):
+                if n == 1:
+                    lmt_a, lmt_b = lmt0, lmt
+                else:
+                    lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
+                    lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
+                self._advance(lmt_a, lmt_b, a_start, drive, h, k, n, None, flags)
         else:
             h = dt / n  # each muscle its own substep: its result never depends on the others
             span = lmt - lmt0
@@ -250,16 +260,23 @@ class MuscleBank:
         return self._evaluate(lmt, vmt, flags)
 
     def _substeps(self, drive, dt):
-        """Substeps per muscle: dt / max_step, and enough that no activation moves by more than
-        MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason)."""
+        """Substeps: dt / max_step, and per muscle enough that no activation moves by more than
+        MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason). A scalar when
+        every muscle takes the same number (the usual case, checked with a cheap bound)."""
         p = self._all
-        target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
-        change = np.abs(target - self._a)
-        if self.input_mode == "excitation":  # the first-order response over dt, at its initial rate
-            tau = activation.time_constant(self._a, target, p.activation_time_constant, p.deactivation_time_constant)
+        base = max(1, math.ceil(dt / self.max_step - 1e-9))
+        change = np.abs(np.minimum(np.maximum(drive, p.min_activation), _ONE) - self._a)
+        if self.input_mode == "excitation":
+            if float(np.max(change)) * dt / self._fastest_tau <= MAX_ACTIVATION_STEP:
+                return base
+            # the first-order response over dt, at its initial rate
+            tau = activation.time_constant(self._a, np.minimum(np.maximum(drive, p.min_activation), _ONE),
+                                           p.activation_time_constant, p.deactivation_time_constant)
             change = change * (1.0 - np.exp(-dt / tau))
+        elif float(np.max(change)) <= MAX_ACTIVATION_STEP:
+            return base
         by_activation = np.minimum(np.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)
-        return np.maximum(by_activation, max(1, math.ceil(dt / self.max_step - 1e-9))).astype(np.int64)
+        return np.maximum(by_activation, base).astype(np.int64)
 
     def _advance(self, lmt_a, lmt_b, a_start, drive, h, k, n, active, flags):
         """Substep k of n (n, h: scalars or per-muscle arrays) from L^MT lmt_a to lmt_b; only the
