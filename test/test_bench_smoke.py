@@ -1,4 +1,4 @@
-"""bench/bench_core.py runs (--quick) and reports a finite, positive figure for every model."""
+"""The benchmark scripts run (--quick) and report finite, positive figures (no timing asserted)."""
 import json
 import math
 import os
@@ -25,3 +25,15 @@ def test_bench_quick_json(tmp_path):
         for key in ("min_us", "median_us", "max_us", "muscle_steps_per_s"):
             assert math.isfinite(r[key]) and r[key] > 0, (r, key)
         assert r["min_us"] <= r["median_us"] <= r["max_us"]
+
+
+def test_node_and_memory_benchmarks_run(tmp_path):
+    """bench_node.py / bench_memory.py --quick: three processes, figures present."""
+    for script, key in (("bench_node.py", "node"), ("bench_memory.py", "memory")):
+        out = tmp_path / f"{script}.json"
+        subprocess.run(["timeout", "-k", "5", "300", sys.executable, os.path.join(ROOT, "bench", script), "--quick", "--json", str(out)],
+                       check=True, capture_output=True, cwd=ROOT)
+        rows = json.loads(out.read_text())[key]
+        assert rows and all(math.isfinite(r["rss_end_mb"]) and r["rss_end_mb"] > 0 for r in rows)
+        if key == "node":
+            assert rows[0]["ticks_received"] > 0 and rows[0]["latency_p50_ms"] is not None

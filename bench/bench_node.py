@@ -1,0 +1,184 @@
+"""Benchmark of muscle_node at 1 kHz: N muscles of model 3b, inputs from another process at 1 kHz.
+
+Three processes: the node (its console entry point), an input publisher, and this one, which
+subscribes to the outputs. Reported per N: achieved rate, tick interval p50/p99/max (from the
+outputs' stamps, the node's clock), overruns (the node's diagnostics), node CPU (% of one core,
+psutil), node RSS, and input-to-output latency p50/p99: from the stamp of the musculotendon_state
+message a tick used to this process receiving that tick's muscle_state. Which message a tick used
+is exact: a probe muscle (model 1a) gets L^MT = 1 + k 1e-6 m in message k, and 1a reports
+L^M = L^MT (its L_s is 0).
+
+    python bench/bench_node.py [--muscles 100,500] [--duration 60] [--quick] [--json FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+PROBE = "probe"
+PUBLISHER = r'''
+import sys, time, rclpy
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from builtin_interfaces.msg import Time
+names = sys.argv[1].split(","); rate = float(sys.argv[2]); duration = float(sys.argv[3]); lmt = [float(x) for x in sys.argv[4].split(",")]
+rclpy.init(); node = Node("bench_inputs")
+pu = node.create_publisher(JointState, "excitation", 10); pl = node.create_publisher(JointState, "musculotendon_state", 10)
+while pu.get_subscription_count() == 0 or pl.get_subscription_count() == 0:
+    rclpy.spin_once(node, timeout_sec=0.01)
+print("connected", flush=True)
+period, k, t0 = 1.0 / rate, 0, time.monotonic()
+stamps = []
+while time.monotonic() - t0 < duration:
+    k += 1
+    ns = time.time_ns(); st = Time(sec=ns // 10**9, nanosec=ns % 10**9)
+    u = [0.5] * len(names)
+    lengths = list(lmt); lengths[0] = 1.0 + k * 1e-6
+    pu.publish(JointState(header=JointState().header.__class__(stamp=st), name=names, position=u))
+    pl.publish(JointState(header=JointState().header.__class__(stamp=st), name=names, position=lengths, velocity=[0.0] * len(names)))
+    stamps.append(ns)
+    next_t = t0 + k * period
+    while time.monotonic() < next_t:
+        pass
+print(" ".join(map(str, stamps)), flush=True)
+'''
+
+
+def muscles(n: int, seed: int = 0) -> dict:
+    """N model-3b muscles with spread parameters, plus the 1a probe (first)."""
+    rng = np.random.default_rng(seed)
+    out = {PROBE: {"model": "1a", "max_isometric_force": 1.0}}
+    for i in range(n):
+        out[f"m{i:04d}"] = {"model": "3b", "max_isometric_force": float(rng.uniform(500, 4000)),
+                            "optimal_fiber_length": float(rng.uniform(0.04, 0.12)), "tendon_slack_length": float(rng.uniform(0.05, 0.3)),
+                            "pennation_angle_at_optimal": float(rng.uniform(0.0, 0.4))}
+    return out
+
+
+def start(cmd, env, **kw):
+    return subprocess.Popen(["timeout", "-k", "5", "900", *cmd], env=env, **kw)
+
+
+def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = True) -> dict:
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    domain = 90 + n % 10
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    ms = muscles(n)
+    names = list(ms)
+    lmt = [1.0] + [ms[m]["tendon_slack_length"] * 1.02 + ms[m]["optimal_fiber_length"] for m in names[1:]]
+    tmp = Path(tempfile.mkdtemp())
+    params = tmp / "params.yaml"
+    params.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": {"rate_hz": rate, "publish_details": publish_details,
+                                      "input_timeout": 1.0, "muscle_names": names, "muscles": ms}}}))
+    exe = Path(sys.executable).parent / "muscle_node"
+    node_cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "muscle_ros.node"]
+    node = start([*node_cmd, "--ros-args", "--params-file", str(params)], env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    rclpy.init(domain_id=domain)
+    me = Node("bench_listener")
+    received, diag = [], []
+    me.create_subscription(JointState, "muscle_state", lambda m: received.append((time.time_ns(), m)), 1000)
+    me.create_subscription(DiagnosticArray, "/diagnostics", diag.append, 10)
+    pub = None
+    try:
+        deadline = time.monotonic() + 60
+        while me.count_publishers("muscle_state") == 0 and time.monotonic() < deadline:
+            rclpy.spin_once(me, timeout_sec=0.05)
+        pub = start([sys.executable, "-c", PUBLISHER, ",".join(names), str(rate), str(duration), ",".join(map(str, lmt))],
+                    env, stdout=subprocess.PIPE, text=True)
+        assert pub.stdout.readline().strip() == "connected"
+        proc = psutil.Process(node.pid)
+        children = proc.children(recursive=True)
+        target = children[0] if children else proc  # `timeout` runs the node as its child
+        rss0 = target.memory_info().rss
+        cpu0, wall0 = target.cpu_times(), time.monotonic()
+        first = len(received)
+        rss_max = rss0
+        end = time.monotonic() + duration
+        while time.monotonic() < end:
+            rclpy.spin_once(me, timeout_sec=0.005)
+            rss_max = max(rss_max, target.memory_info().rss) if len(received) % 500 == 0 else rss_max
+        cpu1, wall1 = target.cpu_times(), time.monotonic()
+        rss1 = target.memory_info().rss
+        stamps_in = [int(x) for x in pub.stdout.readline().split()]
+        window = received[first:]
+    finally:
+        for p in (pub, node):
+            if p is not None and p.poll() is None:
+                p.terminate()
+                p.wait(timeout=20)
+        me.destroy_node()
+        rclpy.shutdown()
+    tick_stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in window])
+    intervals = np.diff(tick_stamps) * 1e-6  # [ms]
+    latencies = []
+    for t_recv, m in window:
+        k = int(round((m.position[0] - 1.0) * 1e6))
+        if 1 <= k <= len(stamps_in):
+            latencies.append((t_recv - stamps_in[k - 1]) * 1e-6)
+    overruns = [int(kv.value) for msg in diag for s in msg.status if s.name == "muscle_node: timing"
+                for kv in s.values if kv.key == "overruns_total"]
+    cpu = (cpu1.user + cpu1.system - cpu0.user - cpu0.system) / (wall1 - wall0) * 100
+    lat = np.array(latencies)
+    return {
+        "muscles": n, "rate_hz": rate, "duration_s": duration, "publish_details": publish_details,
+        "ticks_received": len(window), "achieved_rate_hz": len(window) / duration,
+        "interval_p50_ms": float(np.percentile(intervals, 50)), "interval_p99_ms": float(np.percentile(intervals, 99)),
+        "interval_max_ms": float(intervals.max()), "overruns_total": overruns[-1] if overruns else None,
+        "node_cpu_percent": cpu, "latency_p50_ms": float(np.percentile(lat, 50)) if lat.size else None,
+        "latency_p99_ms": float(np.percentile(lat, 99)) if lat.size else None,
+        "rss_start_mb": rss0 / 2**20, "rss_max_mb": rss_max / 2**20, "rss_end_mb": rss1 / 2**20,
+    }
+
+
+def table(rows) -> str:
+    head = "| N | details | achieved [Hz] | interval p50 / p99 / max [ms] | overruns | node CPU [%] | latency p50 / p99 [ms] | RSS start / max / end [MB] |"
+    lines = [head, "|" + "---|" * 8]
+    for r in rows:
+        lines.append(f"| {r['muscles']} | {r['publish_details']} | {r['achieved_rate_hz']:.1f} | {r['interval_p50_ms']:.3f} / {r['interval_p99_ms']:.3f} / {r['interval_max_ms']:.2f} | "
+                     f"{r['overruns_total']} | {r['node_cpu_percent']:.1f} | {r['latency_p50_ms']:.3f} / {r['latency_p99_ms']:.3f} | "
+                     f"{r['rss_start_mb']:.0f} / {r['rss_max_mb']:.0f} / {r['rss_end_mb']:.0f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--muscles", default="100,500")
+    parser.add_argument("--duration", type=float, default=60.0, help="measured seconds per run")
+    parser.add_argument("--no-details", action="store_true", help="publish_details: false")
+    parser.add_argument("--quick", action="store_true", help="10 muscles, 3 s (smoke test)")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    sizes = [10] if args.quick else [int(x) for x in args.muscles.split(",")]
+    duration = 3.0 if args.quick else args.duration
+    rows = [run(n, duration, publish_details=not args.no_details) for n in sizes]
+    cmd = "python bench/bench_node.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    print(f"Reproduce: `{cmd}`  |  CPU: {_cpu()}\n")
+    print(table(rows))
+    if args.json:
+        args.json.write_text(json.dumps({"command": cmd, "cpu": _cpu(), "node": rows}, indent=2))
+
+
+def _cpu() -> str:
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return "unknown"
+
+
+if __name__ == "__main__":
+    main()
