@@ -24,7 +24,7 @@ setup(
     install_requires=["setuptools", "numpy", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
-                 "psutil", "colcon-common-extensions", "colcon-ros"],
+                 "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib"],
         "plot": ["matplotlib"],
     },
     zip_safe=True,
@@ -33,6 +33,9 @@ setup(
             "muscle_node = muscle_ros.node:main",
             "muscle_import_osim = muscle_ros.osim_import:main",
             "muscle_demo = muscle_ros.demo:main",
+            "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
+            "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
+            "muscle_replay = muscle_ros.replay:main",
         ],
     },
 )
