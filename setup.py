@@ -24,7 +24,8 @@ setup(
     install_requires=["setuptools", "numpy", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
-                 "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib"],
+                 "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",
+                 "mujoco"],
         "plot": ["matplotlib"],
     },
     zip_safe=True,

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .core import MuscleBank, ParameterError
-from .core.bank import BankOutputs
+from .core.bank import MAX_SPEED, BankOutputs
 
 NEVER = -(2**62)  # receive time of an input that never arrived [ns]
 MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
@@ -72,6 +72,11 @@ class Engine:
         self.rejected_per_muscle = np.zeros(n, np.int64)
         self._first_length = False
         self.last_tick_ns: int | None = None
+
+    @classmethod
+    def from_settings(cls, muscles: dict, settings: dict) -> "Engine":
+        """An engine with the node-level parameters of `settings` (node_parameters.NODE_PARAMETERS names)."""
+        return cls(muscles, **{k: settings[k] for k in ("input_mode", "input_timeout", "velocity_filter_time_constant", "max_step")})
 
     @property
     def names(self) -> list:
@@ -158,7 +163,9 @@ class Engine:
         prev = self._stamp[idx]
         dt = (stamp_ns - prev) * 1e-9
         fresh = (prev != NEVER) & (dt > 0.0)
-        raw = np.where(fresh, (L - self.lmt[idx]) / np.where(fresh, dt, 1.0), 0.0)
+        with np.errstate(over="ignore"):
+            raw = np.where(fresh, (L - self.lmt[idx]) / np.where(fresh, dt, 1.0), 0.0)
+        raw = np.clip(raw, -MAX_SPEED, MAX_SPEED)  # the core clamps faster ones anyway; never inf (-> NaN)
         alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
         self._stamp[idx] = np.maximum(prev, stamp_ns)
         return self.vmt[idx] + alpha * (raw - self.vmt[idx])
@@ -172,7 +179,7 @@ class Engine:
             dt = nominal_dt
         dt = min(dt, MAX_TICK_DT)
         self.last_tick_ns = now_ns
-        limit = now_ns - int(self.input_timeout * 1e9)
+        limit = self.stale_before(now_ns)
         drive_stale = self.drive_time < limit
         length_missing = self.length_time == NEVER
         length_stale = (self.length_time < limit) & ~length_missing
@@ -185,6 +192,10 @@ class Engine:
             self.bank.reset(self.lmt, vmt, [state[name]["activation"] for name in self.names])
         out = self.bank.step(dt, drive, self.lmt, vmt)
         return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing)
+
+    def stale_before(self, now_ns: int) -> int:
+        """Inputs received before this time [ns] are stale (a huge input_timeout saturates: never stale)."""
+        return now_ns - int(min(self.input_timeout * 1e9, 2.0**62))
 
     def reset(self) -> BankOutputs:
         """Every muscle back to equilibrium for the current inputs (activation from excitation 0

@@ -28,15 +28,14 @@ from .core import ParameterError
 from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
 from .engine import Engine
-from .recording import CONTROL_ROLE, NodeRecorder
+from .recording import CONTROL_ROLE, DETAIL_ROLES, NodeRecorder, encode_outputs, output_arrays, parameter_snapshot, stamp_ns
 from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
 # Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
 # old inputs in front of the newest.
 INPUT_QOS = qos_profile_sensor_data
-DETAIL_TOPICS = ("muscle_activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
-EMPTY = np.empty(0)
+DETAIL_TOPICS = DETAIL_ROLES
 
 
 class TimingStats:
@@ -88,13 +87,7 @@ class MuscleNode(Node):
         if not names:
             raise ParameterError("muscle_names is empty: give the muscles, e.g. with --params-file config/example_two_muscles.yaml")
         muscles = {name: self._declare_muscle(name) for name in names}
-        self.engine = Engine(
-            muscles,
-            input_mode=self.settings["input_mode"],
-            input_timeout=self.settings["input_timeout"],
-            velocity_filter_time_constant=self.settings["velocity_filter_time_constant"],
-            max_step=self.settings["max_step"],
-        )
+        self.engine = Engine.from_settings(muscles, self.settings)
         # Fill in every default so the parameter list shows the complete, effective set.
         self.set_parameters([rclpy.parameter.Parameter(muscle_parameter(m, k), value=v)
                              for m, values in self.engine.bank.params.items() for k, v in values.items()])
@@ -181,7 +174,7 @@ class MuscleNode(Node):
         now = self._now_ns()
         msg = self._decode(data)
         if self.recorder is not None:
-            self.recorder.record(self.settings["input_mode"], data, now, _stamp_ns(msg, now))
+            self.recorder.record(self.settings["input_mode"], data, now, stamp_ns(msg, now))
         if msg is not None:
             self.engine.on_drive(msg.names, msg.position, now)
 
@@ -189,9 +182,9 @@ class MuscleNode(Node):
         now = self._now_ns()
         msg = self._decode(data)
         if self.recorder is not None:
-            self.recorder.record("musculotendon_state", data, now, _stamp_ns(msg, now))
+            self.recorder.record("musculotendon_state", data, now, stamp_ns(msg, now))
         if msg is not None:
-            self.engine.on_lengths(msg.names, msg.position, msg.velocity, _stamp_ns(msg, 0), now)
+            self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
 
     # ---- ticks ----------------------------------------------------------------------------
     def _on_tick(self):
@@ -206,16 +199,9 @@ class MuscleNode(Node):
         self.timing.record(interval, time.perf_counter() - wall, period)
 
     def _publish(self, tick):
-        out, names = tick.outputs, self.engine.names
-        sec, nsec = divmod(tick.time_ns, 1_000_000_000)
-        messages = [("tendon_force", self.pub_force, (EMPTY, EMPTY, out.tendon_force)),
-                    ("muscle_state", self.pub_state, (out.fiber_length, out.fiber_velocity, out.tendon_force))]
-        if self.settings["publish_details"]:
-            messages += [(role, pub, arrays) for role, pub, arrays in zip(DETAIL_TOPICS, self.pub_details, (
-                (out.activation, EMPTY, EMPTY), (out.pennation_angle, EMPTY, EMPTY),
-                (EMPTY, EMPTY, out.active_fiber_force), (EMPTY, EMPTY, out.passive_fiber_force)))]
-        for role, pub, (position, velocity, effort) in messages:
-            data = cdr.encode_joint_state(sec, nsec, "", names, position, velocity, effort)
+        pubs = (self.pub_force, self.pub_state, *self.pub_details)
+        messages = encode_outputs(tick.time_ns, self.engine.names, output_arrays(tick.outputs, self.settings["publish_details"]))
+        for pub, (role, data) in zip(pubs, messages):
             pub.publish(data)
             if self.recorder is not None:
                 self.recorder.record(role, data, tick.time_ns)
@@ -225,16 +211,6 @@ class MuscleNode(Node):
         self._stop_recording()
 
     # ---- recording ------------------------------------------------------------------------
-    def _parameter_snapshot(self) -> dict:
-        """The node's complete, effective parameters, nested as in a ROS params file."""
-        out = {"use_sim_time": self.get_parameter("use_sim_time").value}
-        for name, value in self.settings.items():
-            group, _, key = name.rpartition(".")
-            (out.setdefault(group, {}) if group else out)[key or name] = value
-        out["muscle_names"] = list(self.engine.names)
-        out["muscles"] = {m: dict(p) for m, p in self.engine.bank.params.items()}
-        return out
-
     def _start_recording(self, path) -> str:
         """Start recording to `path` (or `path`_N when a bag is already there); return the path."""
         target, n = Path(path), 1
@@ -244,7 +220,8 @@ class MuscleNode(Node):
                   "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
                   **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
                   CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
-        self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(), self._parameter_snapshot(),
+        self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(),
+                                     parameter_snapshot(self.settings, self.engine, self.get_parameter("use_sim_time").value),
                                      compression=self.settings["record.compression"])
         if self.recorder.status == "failed":
             self._record_error = f"recording to {target} failed: {self.recorder.error}"
@@ -323,8 +300,7 @@ class MuscleNode(Node):
 
     def _input_status(self):
         e = self.engine
-        now = self._now_ns()
-        limit = now - int(e.input_timeout * 1e9)
+        limit = e.stale_before(self._now_ns())
         drive_stale = int(np.count_nonzero(e.drive_time < limit))
         missing = int(np.count_nonzero(e.length_time == -(2**62)))
         length_stale = int(np.count_nonzero(e.length_time < limit))
@@ -347,8 +323,7 @@ class MuscleNode(Node):
         """One status per muscle that had a problem in the period (none when all is well)."""
         e, flags = self.engine, self._flags_period
         self._flags_period = np.zeros_like(flags)
-        now = self._now_ns()
-        limit = now - int(e.input_timeout * 1e9)
+        limit = e.stale_before(self._now_ns())
         bad = (flags != 0) | (e.drive_time < limit) | (e.length_time < limit)
         statuses = []
         for i in np.flatnonzero(bad):
@@ -365,14 +340,6 @@ class MuscleNode(Node):
             statuses.append(self._status(f"muscle {e.names[i]}", level, ", ".join(problems) or "inputs altered",
                                          {"input_flags": int(flags[i]), "rejected_inputs": int(e.rejected_per_muscle[i])}))
         return statuses
-
-
-def _stamp_ns(msg, default: int) -> int:
-    """A decoded message's header stamp [ns], or `default` when it has none."""
-    if msg is None:
-        return default
-    stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
-    return stamp if stamp > 0 else default
 
 
 def _plain(value):

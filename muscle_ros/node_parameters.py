@@ -24,6 +24,7 @@ NODE_PARAMETERS = {
 }
 RATE_LIMITS = (1.0, 10000.0)  # [Hz]
 COMPRESSIONS = ("none", "zstd", "lz4")
+MIN_STEP = 1e-4  # [s] shortest max_step: the period at 10 kHz (smaller ones only multiply substeps, to a hang)
 
 
 def muscle_parameter(muscle: str, key: str) -> str:
@@ -55,7 +56,12 @@ def check_node_value(name: str, value):
         if not lo <= v <= hi:
             raise ParameterError(f"rate_hz = {value!r} [Hz] is outside the allowed range [{lo:g}, {hi:g}]")
         return v
-    if name in ("input_timeout", "velocity_filter_time_constant", "max_step", "diagnostics_period"):
+    if name == "max_step":
+        v = _number(name, value)
+        if not MIN_STEP <= v < math.inf:
+            raise ParameterError(f"max_step = {value!r} [s] must be in [{MIN_STEP:g}, inf)")
+        return v
+    if name in ("input_timeout", "velocity_filter_time_constant", "diagnostics_period"):
         v = _number(name, value)
         if not 0.0 < v < math.inf:
             raise ParameterError(f"{name} = {value!r} [s] must be in (0, inf)")

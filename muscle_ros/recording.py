@@ -10,16 +10,21 @@ A recording is a rosbag2 bag (bag/writer.py) holding:
   (`parameters`: a ROS params YAML file), the node's name, and the topic of each role.
 Every message's MCAP sequence number is global across topics: it is the order in which the
 node's executor handled them, so a replay knows exactly which inputs each tick saw.
+
+The helpers below (stamps, output messages, the parameter snapshot, the metadata) are shared by
+the node and muscle_replay (replay.py), so a replay writes and reads exactly what the node does.
 """
 from __future__ import annotations
 
 import itertools
 import json
 
+import numpy as np
 import yaml
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 
+from . import cdr
 from .bag.recorder import Recorder
 
 FORMAT_VERSION = "1"
@@ -29,11 +34,63 @@ INPUT_ROLES = ("excitation", "activation", "musculotendon_state")
 OUTPUT_ROLES = ("tendon_force", "muscle_state", "muscle_activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
 CONTROL_ROLE = "control"
 CONTROL_TYPE = "std_msgs/msg/String"
+DETAIL_ROLES = OUTPUT_ROLES[2:]  # published only with publish_details
+_EMPTY = np.empty(0)
 
 
 def params_yaml(node_name: str, parameters: dict) -> str:
     """A ROS params file for one node: {node_name: {ros__parameters: parameters}}."""
     return yaml.safe_dump({node_name: {"ros__parameters": parameters}}, sort_keys=False)
+
+
+def stamp_ns(msg, default: int) -> int:
+    """A decoded JointState's header stamp [ns], or `default` when it has none (or msg is None)."""
+    if msg is None:
+        return default
+    stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
+    return stamp if stamp > 0 else default
+
+
+def output_arrays(out, publish_details: bool) -> list:
+    """[(role, (position, velocity, effort))] of one tick's BankOutputs, in publishing order."""
+    arrays = [("tendon_force", (_EMPTY, _EMPTY, out.tendon_force)),
+              ("muscle_state", (out.fiber_length, out.fiber_velocity, out.tendon_force))]  # CEINMS convention
+    if publish_details:
+        arrays += list(zip(DETAIL_ROLES, ((out.activation, _EMPTY, _EMPTY), (out.pennation_angle, _EMPTY, _EMPTY),
+                                          (_EMPTY, _EMPTY, out.active_fiber_force), (_EMPTY, _EMPTY, out.passive_fiber_force))))
+    return arrays
+
+
+def encode_outputs(time_ns: int, names, arrays) -> list:
+    """[(role, CDR JointState bytes)] of output_arrays(), stamped with the tick's time."""
+    sec, nsec = divmod(time_ns, 1_000_000_000)
+    return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, fields in arrays]
+
+
+def parameter_snapshot(settings: dict, engine, use_sim_time: bool) -> dict:
+    """The complete, effective parameters of a node, nested as in a ROS params file."""
+    out = {"use_sim_time": use_sim_time}
+    for name, value in settings.items():
+        group, _, key = name.rpartition(".")
+        (out.setdefault(group, {}) if group else out)[key or name] = value
+    out["muscle_names"] = list(engine.names)
+    out["muscles"] = {m: dict(p) for m, p in engine.bank.params.items()}
+    return out
+
+
+def topic_types(topics: dict) -> dict:
+    """{topic name: type} of a recording's {role: topic name}."""
+    return {name: (CONTROL_TYPE if role == CONTROL_ROLE else JOINT_STATE) for role, name in topics.items()}
+
+
+def recording_metadata(node_name: str, parameters: dict, topics: dict) -> dict:
+    """The METADATA_NAME record's key-value pairs."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "node": node_name,
+        "parameters": params_yaml(node_name, parameters),
+        "topics": json.dumps(topics, sort_keys=True),
+    }
 
 
 def encode_control(event: dict) -> bytes:
@@ -53,16 +110,10 @@ class NodeRecorder:
 
     def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0):
         self.topics = dict(topics)
-        types = {name: (CONTROL_TYPE if role == CONTROL_ROLE else JOINT_STATE) for role, name in self.topics.items()}
-        metadata = {METADATA_NAME: {
-            "format_version": FORMAT_VERSION,
-            "node": node_name,
-            "parameters": params_yaml(node_name, parameters),
-            "topics": json.dumps(self.topics, sort_keys=True),
-        }}
+        metadata = {METADATA_NAME: recording_metadata(node_name, parameters, self.topics)}
         self.path = path
         self._sequence = itertools.count()
-        self._recorder = Recorder(path, types, compression=compression, flush_period=flush_period, metadata=metadata)
+        self._recorder = Recorder(path, topic_types(self.topics), compression=compression, flush_period=flush_period, metadata=metadata)
 
     @property
     def status(self) -> str:

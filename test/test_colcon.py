@@ -21,7 +21,7 @@ def test_colcon_build_and_test(tmp_path):
     build = colcon(tmp_path, "build")
     assert build.returncode == 0, build.stdout + build.stderr
     prefix = tmp_path / "install" / "muscle_ros"
-    for exe in ("muscle_node", "muscle_import_osim", "muscle_demo"):
+    for exe in ("muscle_node", "muscle_replay", "muscle_import_osim", "muscle_demo", "muscle_plot_curves", "muscle_plot_bag"):
         assert (prefix / "lib" / "muscle_ros" / exe).exists(), exe
     share = prefix / "share" / "muscle_ros"
     assert (share / "package.xml").exists()

@@ -181,14 +181,15 @@ def test_reset_service(ros):
     d.wait_connected()
     cli = ros.node.create_client(Trigger, "/muscle_node/reset")
     assert cli.wait_for_service(timeout_sec=10.0)
-    d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0])
+    high = d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0]).effort[0]
+    before = len(d.forces)
     fut = cli.call_async(Trigger.Request())
     ros.spin_until(fut.done)
     assert fut.result().success and "2 muscles" in fut.result().message
-    # after the reset, activation restarts from excitation 0 (min_activation): force drops
-    high = d.forces[-1].effort[0]
-    low = d.run(0.02, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0]).effort[0]
-    assert low < high
+    # after the reset, activation restarts from min_activation: the next ticks' force drops
+    # (then rises again with the excitation still at 1)
+    ros.spin_until(lambda: len(d.forces) > before + 5, what="ticks after the reset")
+    assert min(m.effort[0] for m in d.forces[before:]) < 0.5 * high
 
 
 def test_bad_messages_are_counted_and_never_reach_the_forces(ros):

@@ -112,6 +112,7 @@ class _McapFile:
         self.counts: dict[int, int] = {}
         self.metadata: list[Metadata] = []
         self.warning: str | None = None
+        self.time_span: tuple[int, int] | None = None  # (first, last) message log time [ns]
         self._scanned: list[BagMessage] | None = None
         try:
             size = path.stat().st_size
@@ -142,6 +143,8 @@ class _McapFile:
                 self.schemas, self.channels = summary.schemas, summary.channels
                 self.counts = dict(summary.statistics.channel_message_counts)
                 self.metadata = list(self._reader.iter_metadata())
+                if summary.statistics.message_count:
+                    self.time_span = (summary.statistics.message_start_time, summary.statistics.message_end_time)
                 return
         self._scan(size)
 
@@ -165,6 +168,8 @@ class _McapFile:
                 raise
         messages.sort(key=lambda m: m.log_time_ns)
         self._scanned = messages
+        if messages:
+            self.time_span = (messages[0].log_time_ns, messages[-1].log_time_ns)
         if not complete:
             self.warning = (
                 f"{self.path}: truncated MCAP file (no footer; {size - end} trailing bytes of an "
@@ -283,6 +288,12 @@ class BagReader:
     def message_count(self) -> int:
         """Messages readable from the bag."""
         return sum(sum(f.counts.values()) for f in self._files)
+
+    @property
+    def time_span(self) -> tuple[int, int] | None:
+        """(first, last) message log time [ns] over all files, or ``None`` for a bag without messages."""
+        spans = [f.time_span for f in self._files if f.time_span is not None]
+        return (min(s[0] for s in spans), max(s[1] for s in spans)) if spans else None
 
     def messages(self, topics: Iterable[str] | None = None, order: str = "log_time") -> Iterator[BagMessage]:
         """Yield the messages (optionally only of ``topics``) across files, in log-time order or in

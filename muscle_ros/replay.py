@@ -1,0 +1,525 @@
+"""muscle_replay: run a bag's recorded inputs through the muscle models again, offline or into ROS.
+
+    muscle_replay INPUT [--params-file PARAMS] [--output OUT] [--topic ROLE=/name ...] [--rate HZ]
+                  [--verify [--tolerance 1e-9]] [--live [--speed 1.0]]
+
+INPUT is a rosbag2 MCAP bag directory (split or not) or a bare .mcap file. Offline, the replay
+drives the same Engine as muscle_node (engine.py) in one of two ways:
+
+- recorded ticks: a recording made by muscle_node (it has the `muscle_ros` metadata record) replayed
+  without --params-file or --rate: messages in their global sequence order (recording.py); each
+  input goes to the engine with its recorded receive time, each recorded parameter change and
+  reset is applied, and each recorded tendon_force message is a tick at its time. This reproduces
+  the node's outputs exactly; --verify compares them with the recorded ones.
+- fixed rate: any other bag, or --params-file / --rate given: ticks every 1/rate_hz (--rate, else
+  the parameters' rate_hz) from the first input's log time to the last, each input applied at the
+  first tick at or after its log time. Recorded parameter changes and resets are not applied.
+
+The output (--output, default `<INPUT without .mcap>_replay` beside INPUT; an existing non-empty
+output is refused) is itself a muscle_node recording: the inputs used, the control events applied,
+the six output topics at every tick, and the `muscle_ros` metadata record with the parameters, so
+it can be replayed and verified in turn. With --live nothing is written: the inputs are published
+into ROS with /clock, paced at --speed times real time, for a node running with use_sim_time.
+
+Exit status: 0 done (or verified), 1 --verify found a difference, 2 an error (unreadable bag,
+parameters, topics or output), 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import sys
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import cdr
+from .bag.reader import BagError, BagReader, BagWarning
+from .bag.writer import BagWriter
+from .core import ParameterError, validate_muscle
+from .core.params import ALL_NAMES
+from .engine import Engine
+from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
+from .recording import (CONTROL_ROLE, INPUT_ROLES, JOINT_STATE, METADATA_NAME, OUTPUT_ROLES, decode_control, encode_outputs,
+                        output_arrays, parameter_snapshot, recording_metadata, stamp_ns, topic_types)
+
+PROG = "muscle_replay"
+ABS_FLOOR = 1e-6  # --verify: relative error = |replayed - recorded| / max(|recorded|, ABS_FLOOR) (SI units)
+FIELDS = ("position", "velocity", "effort")
+PROGRESS_PERIOD = 0.5  # [s] of wall time between progress lines
+LIVE_WAIT = 10.0  # [s] --live waits at most this long for a subscriber on every topic it publishes
+
+
+class ReplayError(Exception):
+    """A problem with the bag, the parameters, the topics or the output: printed, exit status 2."""
+
+
+@dataclass
+class Parameters:
+    """A node's parameters: its name, the node-level settings and the muscles."""
+
+    node_name: str
+    settings: dict
+    muscles: dict
+    use_sim_time: bool = False
+
+
+def _flatten(tree: dict, prefix: str = ""):
+    """(dotted name, value) of a nested ROS params dict."""
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            yield from _flatten(value, f"{prefix}{key}.")
+        else:
+            yield f"{prefix}{key}", value
+
+
+def load_parameters(text: str, source: str) -> Parameters:
+    """Parse a ROS params YAML (its first node entry) as muscle_node does; ReplayError names `source`."""
+    try:
+        doc = yaml.safe_load(text)
+        node_name, entry = next(iter(doc.items()))
+        flat = dict(_flatten(entry["ros__parameters"]))
+    except (yaml.YAMLError, AttributeError, StopIteration, KeyError, TypeError) as e:
+        raise ReplayError(f"{source}: not a ROS params file with a node entry and ros__parameters ({type(e).__name__}: {e})") from e
+    try:
+        settings = {name: check_node_value(name, flat.get(name, default)) for name, (default, _, _) in NODE_PARAMETERS.items()}
+        names = flat.get("muscle_names")
+        if not names or not isinstance(names, list):
+            raise ParameterError("muscle_names is missing or empty")
+        muscles = {}
+        for m in names:
+            given = {k: coerce_muscle_value(m, k, flat[muscle_parameter(m, k)]) for k in ALL_NAMES if muscle_parameter(m, k) in flat}
+            muscles[m] = validate_muscle(m, given)
+    except ParameterError as e:
+        raise ReplayError(f"{source}: invalid parameters: {e}") from e
+    return Parameters(str(node_name), settings, muscles, bool(flat.get("use_sim_time", False)))
+
+
+def open_bag(path) -> BagReader:
+    """Open INPUT; its warnings (truncated file, no metadata.yaml) are printed, its errors raised."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", BagWarning)
+        try:
+            reader = BagReader(path)
+        except BagError as e:
+            raise ReplayError(str(e)) from e
+    for w in caught:
+        print(f"{PROG}: warning: {w.message}", file=sys.stderr)
+    return reader
+
+
+def recording_info(reader: BagReader):
+    """The muscle_ros metadata record of a muscle_node recording, or None."""
+    return next((r.data for r in reader.metadata_records() if r.name == METADATA_NAME), None)
+
+
+def _topic_name(name: str) -> str:
+    return name if name.startswith("/") else f"/{name}"
+
+
+def parse_mapping(items) -> dict:
+    """--topic ROLE=NAME options as {role: /name}."""
+    roles = (*INPUT_ROLES, *OUTPUT_ROLES)
+    mapping = {}
+    for item in items or ():
+        role, sep, name = item.partition("=")
+        if not sep or not name or role not in roles:
+            raise ReplayError(f"--topic {item!r}: expected ROLE=/topic with ROLE one of {', '.join(roles)}")
+        mapping[role] = _topic_name(name)
+    return mapping
+
+
+def bag_topics_text(reader: BagReader) -> str:
+    return "; ".join(f"{t.name} ({t.type}, {t.message_count} messages)" for t in reader.topics.values()) or "none"
+
+
+def input_topics(reader: BagReader, roles, recorded: dict, mapping: dict, warn_missing: bool = True) -> dict:
+    """{role: topic in the bag} for the input roles the bag has; ReplayError when it has none of them,
+    a role's topic is not a JointState, or a mapped topic is missing."""
+    topics, bag = {}, reader.topics
+    for role in roles:
+        name = mapping.get(role) or recorded.get(role) or f"/{role}"
+        info = bag.get(name)
+        if info is None:
+            if role in mapping:
+                raise ReplayError(f"--topic {role}={name}: the bag has no topic {name}; it holds: {bag_topics_text(reader)}")
+            continue
+        if info.type != JOINT_STATE:
+            raise ReplayError(f"topic {name} ({role}) is {info.type} in the bag, but {role} must be {JOINT_STATE}")
+        topics[role] = name
+    if not topics:
+        wanted = ", ".join(mapping.get(r) or recorded.get(r) or f"/{r}" for r in roles)
+        raise ReplayError(f"{reader.path}: no muscle input topics ({wanted}, {JOINT_STATE}); the bag holds: {bag_topics_text(reader)}. "
+                          "Map a topic with --topic ROLE=/name.")
+    for role in sorted(set(roles) - set(topics)) if warn_missing else ():
+        print(f"{PROG}: warning: the bag has no {role} topic; replaying without it", file=sys.stderr)
+    return topics
+
+
+class Progress:
+    """A progress line on stderr (percentage of the bag's time span) every PROGRESS_PERIOD of wall time."""
+
+    def __init__(self, span, stream=sys.stderr):
+        self.start, self.end = span or (0, 0)
+        self.stream = stream
+        self._next = time.monotonic() + PROGRESS_PERIOD
+        self._shown = False
+
+    def update(self, t_ns: int) -> None:
+        now = time.monotonic()
+        if now >= self._next:
+            self._next = now + PROGRESS_PERIOD
+            pct = 100.0 * (t_ns - self.start) / max(self.end - self.start, 1)
+            tty = self.stream.isatty()
+            line = f"{PROG}: {pct:5.1f} % of {(self.end - self.start) * 1e-9:.1f} s"
+            self.stream.write("\r" + line if tty else line + "\n")
+            self.stream.flush()
+            self._shown = tty
+
+    def close(self) -> None:
+        if self._shown:
+            self.stream.write("\n")
+
+
+class Verifier:
+    """Compares recorded output messages with the replayed arrays; keeps the worst relative error."""
+
+    def __init__(self, tolerance: float, names, start_ns: int):
+        self.tolerance = tolerance
+        self.start_ns = start_ns
+        self.names = list(names)
+        self.ticks = self.values = self.failures = 0
+        self.max_error = 0.0
+        self.worst = self.first_failure = None  # descriptions
+
+    def _fail(self, err: float, what: str) -> None:
+        self.failures += 1
+        if self.first_failure is None:
+            self.first_failure = what
+        if self.worst is None or err > self.max_error:
+            self.worst = what
+        self.max_error = max(self.max_error, err)
+
+    def compare(self, message, arrays) -> None:
+        """One recorded output message against the replayed (position, velocity, effort) of its tick."""
+        t = message.log_time_ns
+        where = f"topic {message.topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
+        if arrays is None:
+            return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
+        msg = cdr.decode_joint_state(message.data)
+        if msg.names != self.names:
+            return self._fail(np.inf, f"{where}: muscle names {msg.names} != replayed {self.names}")
+        for field, recorded, replayed in zip(FIELDS, (msg.position, msg.velocity, msg.effort), arrays):
+            replayed = np.asarray(replayed, float)
+            if recorded.shape != replayed.shape:
+                self._fail(np.inf, f"{where}: {field} has {recorded.size} values, replayed {replayed.size}")
+                continue
+            self.values += recorded.size
+            if not recorded.size:
+                continue
+            err = np.abs(replayed - recorded) / np.maximum(np.abs(recorded), ABS_FLOOR)
+            err = np.where(np.isnan(err), np.where(np.isnan(recorded) & np.isnan(replayed), 0.0, np.inf), err)
+            i = int(np.argmax(err))
+            if err[i] > self.tolerance:
+                self._fail(float(err[i]), f"muscle {self.names[i]}, {where}, field {field}: recorded {recorded[i]:.17g}, "
+                                          f"replayed {replayed[i]:.17g}, relative error {err[i]:.3g}")
+            self.max_error = max(self.max_error, float(err[i]))
+
+    def report(self) -> tuple[int, str]:
+        if self.ticks == 0:
+            return 1, "verify: FAILED: the recording has no ticks (no tendon_force messages) to compare"
+        if self.failures:
+            return 1, (f"verify: FAILED: {self.failures} messages differ beyond the relative tolerance {self.tolerance:g} "
+                       f"(absolute floor {ABS_FLOOR:g}) over {self.ticks} ticks\n  worst: {self.worst}\n  first: {self.first_failure}")
+        return 0, (f"verify: OK: {self.ticks} ticks, {self.values} values compared, max relative error {self.max_error:.3g} "
+                   f"(tolerance {self.tolerance:g}, absolute floor {ABS_FLOOR:g})")
+
+
+class Replayer:
+    """One engine fed from bag messages, optionally writing a muscle_node recording of what it did.
+
+    topics: {role: topic} of the output recording (inputs, control, outputs)."""
+
+    def __init__(self, params: Parameters, topics: dict, writer: BagWriter | None):
+        self.engine = Engine.from_settings(params.muscles, params.settings)
+        self.settings = dict(params.settings)
+        self.topics = topics
+        self.writer = writer
+        self.ticks = 0
+        self._sequence = itertools.count()
+        self._drive_role = self.settings["input_mode"]
+
+    def _write(self, role, data, log_time_ns, publish_time_ns=None):
+        if self.writer is not None:
+            self.writer.write(self.topics[role], data, log_time_ns, publish_time_ns, next(self._sequence))
+
+    def _decode(self, message):
+        try:
+            return cdr.decode_joint_state(message.data)
+        except ValueError:  # counted, as the node does
+            self.engine.counts["undecodable_message"] += 1
+            return None
+
+    def on_input(self, role: str, message) -> None:
+        """A drive or musculotendon_state message, received at its log time."""
+        msg = self._decode(message)
+        now = message.log_time_ns
+        self._write(role, message.data, now, message.publish_time_ns)
+        if msg is None:
+            return
+        if role == "musculotendon_state":
+            self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
+        elif role == self._drive_role:
+            self.engine.on_drive(msg.names, msg.position, now)
+
+    def on_control(self, message) -> None:
+        """A recorded set_parameters or reset event."""
+        event = decode_control(message.data)
+        if event.get("event") == "set_parameters":
+            try:
+                apply_changes(self.engine, self.settings, event["parameters"])
+            except ParameterError as e:
+                print(f"{PROG}: warning: recorded parameter change at t = {message.log_time_ns * 1e-9:.6f} s rejected: {e}", file=sys.stderr)
+                return
+        elif event.get("event") == "reset":
+            self.engine.reset()
+        self._write(CONTROL_ROLE, message.data, message.log_time_ns, message.publish_time_ns)
+
+    def tick(self, now_ns: int) -> dict:
+        """One tick at now_ns: {output role: (position, velocity, effort)}; written when recording."""
+        tick = self.engine.tick(now_ns, 1.0 / self.settings["rate_hz"])
+        arrays = output_arrays(tick.outputs, self.settings["publish_details"])
+        self.ticks += 1
+        if self.writer is not None:
+            for role, data in encode_outputs(now_ns, self.engine.names, arrays):
+                self._write(role, data, now_ns)
+        return dict(arrays)
+
+
+def run_recorded(reader, replayer: Replayer, inputs: dict, control: str | None, outputs: dict, verifier, progress) -> None:
+    """Replay a muscle_node recording in sequence order: its inputs, control events and ticks."""
+    roles = {topic: role for role, topic in {**inputs, **outputs}.items()}
+    force_topic = outputs["tendon_force"]
+    current = {}
+    for message in reader.messages(topics=[*roles, *([control] if control else [])], order="sequence"):
+        role = roles.get(message.topic)
+        if message.topic == control:
+            replayer.on_control(message)
+        elif role in INPUT_ROLES:
+            replayer.on_input(role, message)
+        elif message.topic == force_topic:
+            current = replayer.tick(message.log_time_ns)
+            progress.update(message.log_time_ns)
+            if verifier is not None:
+                verifier.ticks += 1
+                verifier.compare(message, current[role])
+        elif verifier is not None:
+            verifier.compare(message, current.get(role))
+
+
+def run_fixed(reader, replayer: Replayer, inputs: dict, rate_hz: float, progress) -> None:
+    """Ticks every 1/rate_hz from the first input's log time to the last; inputs applied when due."""
+    roles = {topic: role for role, topic in inputs.items()}
+    start = None
+    k = 0
+    for message in reader.messages(topics=list(roles)):
+        t = message.log_time_ns
+        if start is None:
+            start = t
+        while (due := start + round(k * 1e9 / rate_hz)) < t:
+            replayer.tick(due)
+            k += 1
+        replayer.on_input(roles[message.topic], message)
+        last = t
+        progress.update(t)
+    if start is not None:
+        while (due := start + round(k * 1e9 / rate_hz)) <= last:
+            replayer.tick(due)
+            k += 1
+
+
+def default_output(path: Path) -> Path:
+    """`<INPUT without .mcap>_replay`, beside INPUT."""
+    path = Path(path)
+    stem = path.name[:-len(".mcap")] if path.name.endswith(".mcap") else path.name
+    return path.with_name(f"{stem}_replay")
+
+
+def open_output(path: Path, compression: str) -> BagWriter:
+    """A BagWriter for OUT (a bare file when it ends in .mcap); never overwrites."""
+    bare = path.name.endswith(".mcap")
+    if path.exists() and (path.stat().st_size > 0 if path.is_file() else any(path.iterdir())):
+        raise ReplayError(f"output {path} exists and is not empty: give another --output or remove it")
+    try:
+        return BagWriter(path, compression=compression, bare=bare)
+    except OSError as e:
+        raise ReplayError(f"output {path}: cannot create: {e}") from e
+
+
+def live(reader, topics: dict, rate_hz: float, speed: float, ros_args: list) -> int:
+    """Publish the inputs (raw CDR, on their bag topic names; remap with --ros-args -r) and /clock
+    every 1/rate_hz of bag time, paced at `speed` times real time."""
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from rclpy.qos import QoSProfile
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    rclpy.init(args=ros_args)
+    node = rclpy.create_node("muscle_replay")
+    try:
+        pubs = {name: node.create_publisher(JointState, name, QoSProfile(depth=10)) for name in topics.values()}
+        clock = node.create_publisher(Clock, "/clock", QoSProfile(depth=10))
+        deadline = time.monotonic() + LIVE_WAIT
+        waiting = [clock, *pubs.values()]
+        while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in waiting):
+            time.sleep(0.01)
+        missing = [p.topic_name for p in waiting if p.get_subscription_count() == 0]
+        if missing:
+            print(f"{PROG}: warning: no subscriber on {', '.join(missing)} after {LIVE_WAIT:g} s; publishing anyway", file=sys.stderr)
+        span = reader.time_span
+        start_bag, period = span[0], round(1e9 / rate_hz)
+        start_wall = time.monotonic()
+        next_clock = start_bag
+        progress = Progress(span)
+
+        def at(t_ns):
+            delay = start_wall + (t_ns - start_bag) * 1e-9 / speed - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+
+        def publish_clock(t_ns):
+            sec, nsec = divmod(t_ns, 1_000_000_000)
+            at(t_ns)
+            clock.publish(Clock(clock=Time(sec=sec, nanosec=nsec)))
+
+        count = 0
+        for message in reader.messages(topics=list(pubs)):
+            while next_clock <= message.log_time_ns:
+                publish_clock(next_clock)
+                next_clock += period
+            at(message.log_time_ns)
+            pubs[message.topic].publish(message.data)
+            count += 1
+            progress.update(message.log_time_ns)
+        publish_clock(next_clock)
+        progress.close()
+        print(f"{PROG}: published {count} inputs and /clock over {(next_clock - start_bag) * 1e-9:.3f} s of bag time")
+        return 0
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/replay.py) for details.")
+    p.add_argument("input", type=Path, help="rosbag2 MCAP bag directory or .mcap file")
+    p.add_argument("--params-file", type=Path, help="ROS params YAML (first node entry); wins over the recording's parameters")
+    p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay); a name ending in .mcap writes one bare file")
+    p.add_argument("--topic", action="append", metavar="ROLE=/name",
+                   help=f"the bag topic of a role ({', '.join(INPUT_ROLES)}; outputs: {', '.join(OUTPUT_ROLES)}); repeatable")
+    p.add_argument("--rate", type=float, metavar="HZ", help="fixed tick rate [Hz] (default: rate_hz of the parameters); implies fixed-rate ticks")
+    p.add_argument("--verify", action="store_true", help="compare every recorded output with the replayed one (muscle_node recordings)")
+    p.add_argument("--tolerance", type=float, default=1e-9, help="--verify: relative tolerance (default 1e-9; absolute floor %g)" % ABS_FLOOR)
+    p.add_argument("--live", action="store_true", help="publish the inputs and /clock into ROS instead of replaying offline")
+    p.add_argument("--speed", type=float, default=1.0, help="--live: pace as a multiple of real time (default 1.0)")
+    return p
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    ros_args = []
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i:]
+    args = build_parser().parse_args(argv)
+    reader = None
+    try:
+        if args.rate is not None and not 0 < args.rate < np.inf:
+            raise ReplayError(f"--rate {args.rate!r}: must be a positive number of Hz")
+        if not args.tolerance >= 0:
+            raise ReplayError(f"--tolerance {args.tolerance!r}: must be >= 0")
+        if args.speed <= 0:
+            raise ReplayError(f"--speed {args.speed!r}: must be > 0")
+        if args.verify and args.live:
+            raise ReplayError("--verify and --live cannot be combined")
+        mapping = parse_mapping(args.topic)
+        reader = open_bag(args.input)
+        info = recording_info(reader)
+        recorded_topics = json.loads(info["topics"]) if info else {}
+        if args.params_file is not None:
+            try:
+                text = args.params_file.read_text(encoding="utf-8")
+            except OSError as e:
+                raise ReplayError(f"{args.params_file}: cannot read: {e.strerror or e}") from e
+            params = load_parameters(text, str(args.params_file))
+        elif info is not None:
+            params = load_parameters(info["parameters"], f"{args.input} (metadata record {METADATA_NAME})")
+        else:
+            params = None
+        roles = (params.settings["input_mode"], "musculotendon_state") if params else INPUT_ROLES
+        inputs = input_topics(reader, roles, recorded_topics, mapping, warn_missing=params is not None)
+        has_inputs = any(reader.topics[name].message_count for name in inputs.values())
+        if args.live:
+            if not has_inputs:
+                raise ReplayError(f"{args.input}: the input topics {', '.join(inputs.values())} hold no messages")
+            return live(reader, inputs, args.rate or (params.settings["rate_hz"] if params else 1000.0), args.speed, [PROG, *ros_args])
+        if params is None:
+            raise ReplayError(f"{args.input}: not a muscle_node recording (no {METADATA_NAME} metadata record): give the parameters with --params-file")
+        outputs = {role: mapping.get(role) or recorded_topics.get(role) or f"/{role}" for role in OUTPUT_ROLES}
+        force = reader.topics.get(outputs["tendon_force"])
+        recorded = info is not None and args.params_file is None and args.rate is None and force is not None and force.message_count > 0
+        if args.verify and not recorded:
+            raise ReplayError("--verify needs a muscle_node recording with its tendon_force messages, without --params-file and --rate")
+        if not recorded and not has_inputs:
+            raise ReplayError(f"{args.input}: the input topics {', '.join(inputs.values())} hold no messages: nothing to replay at a fixed rate")
+        control = recorded_topics.get(CONTROL_ROLE) if recorded else None
+        output = args.output or default_output(args.input)
+        out_topics = {**inputs, **({CONTROL_ROLE: control} if control else {}), **outputs}
+        writer = open_output(output, params.settings["record.compression"])
+        started = time.perf_counter()
+        progress = Progress(reader.time_span)
+        try:
+            for topic, type_name in topic_types(out_topics).items():
+                writer.add_topic(topic, type_name)
+            replayer = Replayer(params, out_topics, writer)
+            snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
+            writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(args.input)})
+            verifier = Verifier(args.tolerance, replayer.engine.names, reader.time_span[0]) if args.verify else None
+            if recorded:
+                run_recorded(reader, replayer, inputs, control, outputs, verifier, progress)
+            else:
+                run_fixed(reader, replayer, inputs, args.rate or params.settings["rate_hz"], progress)
+        finally:
+            progress.close()
+            writer.close()
+        elapsed = time.perf_counter() - started
+        span = reader.time_span
+        bag_s = (span[1] - span[0]) * 1e-9 if span else 0.0
+        how = "recorded ticks" if recorded else f"fixed rate {args.rate or params.settings['rate_hz']:g} Hz"
+        print(f"{PROG}: {replayer.ticks} ticks ({how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
+              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {output}")
+        if verifier is not None:
+            status, text = verifier.report()
+            print(text, file=sys.stdout if status == 0 else sys.stderr)
+            return status
+        return 0
+    except (ReplayError, BagError) as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        if reader is not None:
+            reader.close()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
