@@ -76,7 +76,7 @@ def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = T
     from sensor_msgs.msg import JointState
     from diagnostic_msgs.msg import DiagnosticArray
 
-    domain = 90 + n % 10
+    domain = 150 + n % 50  # outside the tests' 1-100
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     ms = muscles(n)
     names = list(ms)

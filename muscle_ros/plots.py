@@ -13,11 +13,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from types import SimpleNamespace
 
 import numpy as np
 
-from muscle_ros.core.bank import curve_family
+from muscle_ros.core.bank import curve_family, curve_parameters
 from muscle_ros.core.params import CURVES, validate_muscle
 
 FIGURE_DPI = 100
@@ -43,10 +42,6 @@ def eq45_as_printed(ft):
     return 0.5 + np.exp(-3.0 * (ft - 0.02)) + 0.1 * np.exp(12.0 * (ft - 1.5))
 
 
-def _curve_params(values: dict) -> SimpleNamespace:
-    return SimpleNamespace(**{k: v for k, v in values.items() if k not in ("model", "curves")})
-
-
 def curves_figure(values: dict, title: str):
     """A figure with one row per curve family of CURVES, the muscle parameters `values` applied to each."""
     plt = _pyplot()
@@ -56,7 +51,7 @@ def curves_figure(values: dict, title: str):
     ft = np.linspace(0.0, 1.8, 361)[1:-1]
     for row, family in zip(axes, CURVES):
         mod = curve_family(family)
-        p = _curve_params(validate_muscle("plot", {**values, "curves": family}))
+        p = curve_parameters([validate_muscle("plot", {**values, "curves": family})])
         fl, pe = mod.active_force_length(ln, p)[0], mod.passive_force_length(ln, p)[0]
         row[0].plot(ln, fl, label="active $F_L$")
         row[0].plot(ln, pe, label="passive $F^{PE}/F_o$")
@@ -73,7 +68,7 @@ def curves_figure(values: dict, title: str):
         if family == "anderson2007":
             row[2].plot(ft, eq45_as_printed(ft), "--", color="C3", label="Eq 45 as printed (not an inverse)")
             row[2].set(ylim=(-5, 5), title="anderson2007: inverse F-V (seed Fig 4)")
-        e0 = p.fmax_tendon_strain
+        e0 = float(p.fmax_tendon_strain[0])
         strain = np.linspace(-0.2 * e0, 1.5 * e0, 301)
         row[3].plot(strain / e0, mod.tendon_force_length(strain, p)[0])
         row[3].set(xlabel=f"tendon strain / {e0:.4g} (strain at $F_o$)", ylabel="$F^T / F_o$",

@@ -2,8 +2,10 @@
 process (its console entry point, as a user runs it), and discovery waited for, never slept."""
 from __future__ import annotations
 
+import fcntl
 import itertools
 import os
+import tempfile
 import subprocess
 import sys
 import time
@@ -15,12 +17,23 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-_domains = itertools.count((os.getpid() * 7) % 60)
+_domains = itertools.count((os.getpid() * 7) % 100)
+LOCK_DIR = Path(tempfile.gettempdir()) / "muscle_ros_test_domains"
 
 
-def next_domain() -> int:
-    """A ROS_DOMAIN_ID for one test (1-100), distinct from the previous tests of this run."""
-    return 1 + next(_domains) % 100
+def claim_domain():
+    """A ROS_DOMAIN_ID (1-100) that no other test on this machine holds (an flock'ed file per id,
+    released when the returned file is closed), so concurrent test runs never share a graph."""
+    LOCK_DIR.mkdir(exist_ok=True)
+    for _ in range(1000):
+        domain = 1 + next(_domains) % 100
+        lock = open(LOCK_DIR / f"{domain}.lock", "w")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return domain, lock
+        except BlockingIOError:
+            lock.close()
+    raise RuntimeError("no free ROS domain id in 1-100")
 
 
 def node_command() -> list:
@@ -39,7 +52,7 @@ class RosTest:
     """One test's ROS world: its domain, an rclpy context and node, and the node processes it started."""
 
     def __init__(self, tmp_path: Path):
-        self.domain = next_domain()
+        self.domain, self._domain_lock = claim_domain()
         self.tmp_path = tmp_path
         self.env = {**os.environ, "ROS_DOMAIN_ID": str(self.domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
         self.context = Context()
@@ -91,4 +104,5 @@ class RosTest:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.shutdown(context=self.context)
+        self._domain_lock.close()
 

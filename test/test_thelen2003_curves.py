@@ -4,13 +4,13 @@ Reference values come from Thelen 2003's equations as OpenSim 4.6's Thelen2003Mu
 (calcfal, calcfpe, calcfse, calcdlceN); derivatives are checked against central differences.
 """
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from muscle_ros.core import thelen2003 as th
-from muscle_ros.core.params import NUMERIC, validate_muscle
+from muscle_ros.core.bank import curve_parameters
+from muscle_ros.core.params import validate_muscle
 
 BASE = dict(max_isometric_force=1000.0, optimal_fiber_length=0.1, tendon_slack_length=0.2,
             curves="thelen2003", model="3b")
@@ -21,7 +21,7 @@ NON_DEFAULT = dict(kshape_active=0.3, kshape_passive=4.0, af=0.3, flen=1.8, fv_l
 def group(*overrides):
     """Parameters of a group of muscles as the bank holds them: one array per parameter."""
     ps = [validate_muscle(f"m{i}", {**BASE, **o}) for i, o in enumerate(overrides)]
-    return SimpleNamespace(**{k: np.array([q[k] for q in ps]) for k in NUMERIC})
+    return curve_parameters(ps)
 
 
 P_DEFAULT = group({})

@@ -2,7 +2,6 @@
 Thelen2003Muscle, through muscle_ros.opensim_reference. Skipped when `opensim` is not installed.
 """
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,7 +11,8 @@ pytest.importorskip("opensim")
 
 from muscle_ros import opensim_reference as ref  # noqa: E402
 from muscle_ros.core import thelen2003 as th  # noqa: E402
-from muscle_ros.core.params import NUMERIC, validate_muscle  # noqa: E402
+from muscle_ros.core.bank import curve_parameters  # noqa: E402
+from muscle_ros.core.params import validate_muscle  # noqa: E402
 
 SOLEUS = dict(max_isometric_force=3549.0, optimal_fiber_length=0.05, tendon_slack_length=0.25,
               pennation_angle_at_optimal=0.436, max_contraction_velocity=10.0)
@@ -29,7 +29,7 @@ RAW = [
          activation_time_constant=0.01, deactivation_time_constant=0.04, min_activation=0.02),
 ]
 PARAMS = [validate_muscle(f"m{i}", {"curves": "thelen2003", "model": "3b", **r}) for i, r in enumerate(RAW)]
-P = SimpleNamespace(**{k: np.array([q[k] for q in PARAMS]) for k in NUMERIC})
+P = curve_parameters(PARAMS)
 # Constant pennation width h = L_o sin(alpha_o) (MuscleFixedWidthPennationModel); 0 for model 3a.
 H = np.array([q["optimal_fiber_length"] * math.sin(q["pennation_angle_at_optimal"]) if q["model"] == "3b" else 0.0
               for q in PARAMS])
@@ -106,7 +106,7 @@ def test_fiber_velocity_matches_opensim(random_states):
 
 def our_equilibrium(i, lmt, a):
     """Fibre length where F^M cos(alpha) = F^T at zero fibre velocity (ft = 1), by brentq on our curves."""
-    q = SimpleNamespace(**{k: v[i:i + 1] for k, v in vars(P).items()})
+    q = P.take(slice(i, i + 1))
     Lo, Ls, h = P.optimal_fiber_length[i], P.tendon_slack_length[i], H[i]
 
     def force_error(L):

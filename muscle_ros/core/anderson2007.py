@@ -52,6 +52,11 @@ def passive_force_length(lN, p):
     return f, f * _PE_RATE
 
 
+def derived(p):
+    """Parameter-only constants of these curves (none: their shapes are fixed)."""
+    return {}
+
+
 def tendon_force_length(strain, p):
     """Eqs 30-35 divided by F_o: linear tendon, strain / fmax_tendon_strain; slack (0) below L_s."""
     e0 = p.fmax_tendon_strain

@@ -43,10 +43,16 @@ def curve_family(name):
     return importlib.import_module(f".{name}", __package__)
 
 
-class GroupParams:
-    """Parameters of one group of muscles as arrays (attribute per parameter), plus derived ones."""
+def curve_parameters(dicts):
+    """Arrays of validated parameter dicts of one curve family, as the curve functions take them."""
+    return GroupParams(dicts, curves=curve_family(dicts[0]["curves"]))
 
-    def __init__(self, dicts, arrays=None):
+
+class GroupParams:
+    """Parameters of one group of muscles as arrays (attribute per parameter), plus derived ones
+    (and, given a curve family, that family's parameter-only constants: `curves.derived`)."""
+
+    def __init__(self, dicts, arrays=None, curves=None):
         if arrays is None:
             arrays = {k: np.array([d[k] for d in dicts], float) for k in dicts[0] if k not in ("model", "curves")}
             models = [d["model"] for d in dicts]
@@ -61,6 +67,8 @@ class GroupParams:
             arrays["min_fiber_length"] = pennation.minimum_fiber_length(arrays["optimal_fiber_length"], arrays["w"], arrays["maximum_pennation_angle"])
             arrays["w2"] = arrays["w"] * arrays["w"]
             arrays.update(elastic.derived_parameters(arrays["optimal_fiber_length"]))
+            if curves is not None:
+                arrays.update(curves.derived(arrays))
         self.__dict__.update(arrays)
 
     def take(self, idx):
@@ -136,7 +144,8 @@ class MuscleBank:
             while end < len(order) and sorted_keys[end] == sorted_keys[start]:
                 end += 1
             kernel = KERNEL_ORDER[sorted_keys[start][0]]
-            self.groups.append(Group(kernel, curve_family(sorted_keys[start][1]), slice(start, end), GroupParams(internal[start:end])))
+            family = curve_family(sorted_keys[start][1])
+            self.groups.append(Group(kernel, family, slice(start, end), GroupParams(internal[start:end], curves=family)))
             start = end
         self._all = GroupParams(internal)
         # the shortest activation time constant any muscle can have [s]: tau_act (0.5 + 1.5 a) and

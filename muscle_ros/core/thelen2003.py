@@ -26,21 +26,34 @@ TOE_SCALE = FTOE / (_E3 - 1.0)
 FV_SLOPE_C = 0.75  # c = 0.25 + 0.75 a (Thelen 2003 Eq 6, as cited in OpenSim calcdlceN)
 
 
+def derived(p):
+    """Parameter-only constants of these curves, computed once per parameter change."""
+    e0 = p["fmax_tendon_strain"]
+    etoe = TOE_STRAIN_PER_E0 * e0
+    inv_af = 1.0 / p["af"]
+    k2 = (2.0 + 2.0 * inv_af) / (p["flen"] - 1.0)
+    passive_rate = p["kshape_passive"] / p["fmax_muscle_strain"]
+    passive_scale = 1.0 / (np.exp(p["kshape_passive"]) - 1.0)
+    return {
+        "inv_kshape_active": 1.0 / p["kshape_active"],
+        "passive_rate": passive_rate, "passive_scale": passive_scale, "passive_slope": passive_rate * passive_scale,
+        "toe_strain": etoe, "toe_rate": KTOE / etoe, "toe_slope": TOE_SCALE * KTOE / etoe, "tendon_klin": 0.67 / (e0 - etoe),
+        "fv_inv_af": inv_af, "fv_k2": k2, "fv_k2_flen": k2 * p["flen"], "fv_band_top": p["fv_linear_extrap_threshold"] * p["flen"],
+    }
+
+
 def active_force_length(lN, p):
     """Thelen 2003's Gaussian active curve, OpenSim calcfal: fal = exp(-(lN - 1)^2 / KshapeActive)."""
     d = lN - 1.0
-    g = 1.0 / p.kshape_active
+    g = p.inv_kshape_active
     f = np.exp(-(d * d) * g)
     return f, (-2.0 * g) * d * f
 
 
 def passive_force_length(lN, p):
     """Thelen 2003's passive curve, OpenSim calcfpe: (exp(kPE (lN - 1)/e0M) - 1)/(exp(kPE) - 1) for lN > 1, else 0."""
-    k = p.kshape_passive
-    r = k / p.fmax_muscle_strain
-    e = np.exp(r * np.maximum(lN - 1.0, 0.0))
-    scale = 1.0 / (np.exp(k) - 1.0)
-    return (e - 1.0) * scale, (r * scale) * e * (lN > 1.0)
+    e = np.exp(p.passive_rate * np.maximum(lN - 1.0, 0.0))
+    return (e - 1.0) * p.passive_scale, p.passive_slope * e * (lN > 1.0)
 
 
 def tendon_force_length(strain, p):
@@ -48,27 +61,18 @@ def tendon_force_length(strain, p):
     0 < strain <= eToe = 99 e0T e^3/(166 e^3 - 67), then klin (strain - eToe) + 0.33 with
     klin = 0.67/(e0T - eToe). The slope uses the C1 join: past eToe the toe's exponential is held at
     e^3, where its slope 0.33/(e^3 - 1) (3/eToe) e^3 equals klin."""
-    e0 = p.fmax_tendon_strain
-    etoe = TOE_STRAIN_PER_E0 * e0
-    kx = KTOE / etoe
     x = np.maximum(strain, 0.0)
-    xt = np.minimum(x, etoe)
-    toe_exp = np.exp(kx * xt)
-    f = TOE_SCALE * (toe_exp - 1.0) + (0.67 / (e0 - etoe)) * (x - xt)
-    return f, (TOE_SCALE * kx) * toe_exp * (strain > 0.0)
+    xt = np.minimum(x, p.toe_strain)
+    toe_exp = np.exp(p.toe_rate * xt)
+    f = TOE_SCALE * (toe_exp - 1.0) + p.tendon_klin * (x - xt)
+    return f, p.toe_slope * toe_exp * (strain > 0.0)
 
 
-def _fv_constants(p):
-    """1/Af, k2 = (2 + 2/Af)/(Flen - 1) and k2 Flen, for _fv_branch."""
-    inv_af = 1.0 / p.af
-    k2 = (2.0 + 2.0 * inv_af) / (p.flen - 1.0)
-    return inv_af, k2, k2 * p.flen
-
-
-def _fv_branch(s, inv_af, k2, alpha_l):
+def _fv_branch(s, p):
     """Thelen 2003 Eq 7 as OpenSim's calcdlceN uses it, divided by a fal: b/(a fal) = alpha + beta ft;
     shortening (s true, ft <= 1): 1 + ft/Af; lengthening: (2 + 2/Af)(Flen - ft)/(Flen - 1)."""
-    return alpha_l + (1.0 - alpha_l) * s, (inv_af + k2) * s - k2
+    alpha_l, k2 = p.fv_k2_flen, p.fv_k2
+    return alpha_l + (1.0 - alpha_l) * s, (p.fv_inv_af + k2) * s - k2
 
 
 def fiber_velocity(ft, a, p):
@@ -76,8 +80,8 @@ def fiber_velocity(ft, a, p):
     c = 0.25 + 0.75 a, on 0 < ft < fv_linear_extrap_threshold Flen, extended linearly (C1)
     outside that band. Returns (vN, dvN/dft)."""
     c = 0.25 + FV_SLOPE_C * a
-    fc = np.minimum(np.maximum(ft, 0.0), p.fv_linear_extrap_threshold * p.flen)
-    alpha, beta = _fv_branch(fc <= 1.0, *_fv_constants(p))
+    fc = np.minimum(np.maximum(ft, 0.0), p.fv_band_top)
+    alpha, beta = _fv_branch(fc <= 1.0, p)
     inv_d = 1.0 / (alpha + beta * fc)
     slope = c * (alpha + beta) * inv_d * inv_d
     return c * (fc - 1.0) * inv_d + slope * (ft - fc), slope
@@ -88,11 +92,10 @@ def force_velocity(vN, a, p):
     = (c + alpha vN)/(c - beta vN) on the curve, linear below vN = -c (ft = 0) and above the
     velocity v0 at ft = fv_linear_extrap_threshold Flen."""
     c = 0.25 + FV_SLOPE_C * a
-    f0 = p.fv_linear_extrap_threshold * p.flen
-    inv_af, k2, alpha_l = _fv_constants(p)
-    v0 = c * (f0 - 1.0) / (alpha_l - k2 * f0)
+    f0 = p.fv_band_top
+    v0 = c * (f0 - 1.0) / (p.fv_k2_flen - p.fv_k2 * f0)
     vc = np.minimum(np.maximum(vN, -c), v0)
-    alpha, beta = _fv_branch(vc <= 0.0, inv_af, k2, alpha_l)
+    alpha, beta = _fv_branch(vc <= 0.0, p)
     fc = (c + alpha * vc) / (c - beta * vc)
     d = alpha + beta * fc
     return fc + (vN - vc) * d * d / (c * (alpha + beta))
