@@ -12,12 +12,17 @@ lazily: importing this module does not need it.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 ELASTIC_MODELS = ("3a", "3b")
 
 
 def _opensim():
+    """The opensim module; `import opensim` replaces LD_LIBRARY_PATH, which is restored so that
+    child processes still find the rclpy wheels' libraries."""
+    library_path = os.environ.get("LD_LIBRARY_PATH")
     try:
         import opensim
     except ImportError as exc:
@@ -25,12 +30,26 @@ def _opensim():
             "muscle_ros.opensim_reference needs the 'opensim' Python package (OpenSim 4.6, "
             "e.g. `pip install opensim`); it is only used as a reference, not at run time"
         ) from exc
+    finally:
+        if library_path is not None:
+            os.environ["LD_LIBRARY_PATH"] = library_path
     opensim.Logger.setLevelString("error")
     return opensim
 
 
 def _pennation(p: dict) -> float:
     return p["pennation_angle_at_optimal"] if p["model"] == "3b" else 0.0
+
+
+# OpenSim Thelen2003Muscle setter for each of our parameters (params.py names).
+THELEN_SETTERS = (
+    ("setMaxContractionVelocity", "max_contraction_velocity"), ("set_FmaxTendonStrain", "fmax_tendon_strain"),
+    ("set_FmaxMuscleStrain", "fmax_muscle_strain"), ("set_KshapeActive", "kshape_active"),
+    ("set_KshapePassive", "kshape_passive"), ("set_Af", "af"), ("set_Flen", "flen"),
+    ("set_fv_linear_extrap_threshold", "fv_linear_extrap_threshold"), ("set_maximum_pennation_angle", "maximum_pennation_angle"),
+    ("set_activation_time_constant", "activation_time_constant"), ("set_deactivation_time_constant", "deactivation_time_constant"),
+    ("set_minimum_activation", "min_activation"),
+)
 
 
 def _muscle(osim, name: str, p: dict):
@@ -42,18 +61,8 @@ def _muscle(osim, name: str, p: dict):
         )
     m = osim.Thelen2003Muscle(name, p["max_isometric_force"], p["optimal_fiber_length"],
                               p["tendon_slack_length"], _pennation(p))
-    m.setMaxContractionVelocity(p["max_contraction_velocity"])
-    m.set_FmaxTendonStrain(p["fmax_tendon_strain"])
-    m.set_FmaxMuscleStrain(p["fmax_muscle_strain"])
-    m.set_KshapeActive(p["kshape_active"])
-    m.set_KshapePassive(p["kshape_passive"])
-    m.set_Af(p["af"])
-    m.set_Flen(p["flen"])
-    m.set_fv_linear_extrap_threshold(p["fv_linear_extrap_threshold"])
-    m.set_maximum_pennation_angle(p["maximum_pennation_angle"])
-    m.set_activation_time_constant(p["activation_time_constant"])
-    m.set_deactivation_time_constant(p["deactivation_time_constant"])
-    m.set_minimum_activation(p["min_activation"])
+    for setter, key in THELEN_SETTERS:
+        getattr(m, setter)(p[key])
     # OpenSim rejects min_control < minimum_activation; prescribed excitations are not clamped to it.
     m.setMinControl(p["min_activation"])
     return m
