@@ -142,9 +142,15 @@ class MuscleNode(Node):
             return SetParametersResult(successful=False, reason="parameters are locked (lock_parameters: true)")
         previous = dict(self.settings)
         values = {p.name: _plain(p.value) for p in params}
+        created = None
         try:
+            path = values.get("record.path")
+            if isinstance(path, str) and path and path != previous["record.path"]:
+                created = _claim_recording_directory(path)  # a path that cannot be created is refused here
             applied = apply_changes(self.engine, self.settings, values)
         except ParameterError as e:
+            if created is not None:
+                created.rmdir()
             self.get_logger().warning(f"rejected parameter change: {e}")
             return SetParametersResult(successful=False, reason=str(e))
         if self.recorder is not None:
@@ -345,6 +351,19 @@ class MuscleNode(Node):
 def _plain(value):
     """A parameter value as plain Python (arrays as lists) for JSON."""
     return list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else value
+
+
+def _claim_recording_directory(path: str):
+    """Create the bag directory `path` if needed (ParameterError with the OS's reason if it cannot
+    be); return it if this call created it (empty), else None."""
+    target = Path(path)
+    if target.is_dir():
+        return None
+    try:
+        target.mkdir(parents=True)
+    except OSError as e:
+        raise ParameterError(f"record.path = {path!r}: cannot create it ({type(e).__name__}: {e.strerror or e})") from e
+    return target
 
 
 def main(argv=None):

@@ -158,6 +158,28 @@ def test_unwritable_record_path_is_a_clear_error_and_forces_go_on(ros, where):
     assert proc.poll() is None
 
 
+def test_setting_an_unwritable_record_path_at_runtime_is_rejected(ros):
+    """set_parameters(record.path) that cannot be created is refused with the OS's reason; nothing changes."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    (ros.tmp_path / "file").write_text("x")
+    bad = ros.tmp_path / "file" / "bag"
+    proc, stream = start(ros)
+    client = AsyncParameterClient(ros.node, "muscle_node")
+    assert client.wait_for_services(10.0)
+    fut = client.set_parameters([Parameter("record.path", value=str(bad))])
+    ros.spin_until(fut.done, what="set_parameters")
+    result = fut.result().results[0]
+    assert not result.successful and str(bad) in result.reason and "NotADirectoryError" in result.reason
+    fut = client.get_parameters(["record.path"])
+    ros.spin_until(fut.done)
+    assert fut.result().values[0].string_value == ""
+    n = len(stream.forces)
+    stream.run(0.5)
+    assert len(stream.forces) > n and proc.poll() is None
+
+
 @pytest.fixture
 def small_disk(tmp_path):
     """A 300 kB tmpfs (needs mount permission; the test is skipped without it)."""
