@@ -16,6 +16,7 @@ timing; exits 1 if a received tendon_force is missing from the bag. --keep keeps
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import shlex
@@ -63,6 +64,7 @@ def main(argv=None) -> int:
     parser.add_argument("--muscles", type=int, default=100)
     parser.add_argument("--quick", action="store_true", help="10 s smoke run")
     parser.add_argument("--keep", action="store_true", help="keep the bag (default: deleted; ~5 MB/s)")
+    parser.add_argument("--json", type=Path, help="also write the figures as JSON to FILE")
     args = parser.parse_args(argv)
     duration = 10.0 if args.quick else args.duration
     ms = muscles(args.muscles)
@@ -143,6 +145,7 @@ def main(argv=None) -> int:
           f"{shlex.join([sys.executable, *sys.argv])}\n")
     print("| minute | ticks | interval p50 [ms] | interval p99 [ms] | overruns | RSS max [MB] |")
     print("|---|---|---|---|---|---|")
+    rows = []
     for k in range(minutes):  # minute k of the soak, on the node's clock; a diagnostics period counts where it ends
         lo, hi = start_ns + k * 60e9, start_ns + min(k + 1, duration / 60) * 60e9
         sel = (times >= lo) & (times < hi)
@@ -150,11 +153,18 @@ def main(argv=None) -> int:
         over = sum(int(v["overruns"]) for t, v in timing if lo < t <= hi)
         mem = [m for s, m in rss if k * 60 <= s < (k + 1) * 60]
         p50, p99 = (np.percentile(iv, [50, 99]) if iv.size else (math.nan, math.nan))
+        rows.append({"minute": k + 1, "ticks": int(sel.sum()), "interval_p50_ms": float(p50), "interval_p99_ms": float(p99),
+                     "overruns": over, "rss_max_mb": max(mem, default=math.nan)})
         print(f"| {k + 1} | {int(sel.sum())} | {p50:.3f} | {p99:.3f} | {over} | {max(mem, default=math.nan):.1f} |")
     print(f"\nRSS [MB]: start {rss[0][1]:.1f}, end {rss[-1][1]:.1f}, max {max(m for _, m in rss):.1f}")
     print(f"tendon_force: {len(forces)} received ({received_until} before SIGINT), {len(recorded)} in the bag, "
           f"{missing} received but missing from the bag; ticks counted by diagnostics {ticks_counted}")
     print(f"bag: {sum(f.stat().st_size for f in bag.iterdir()) / 2**20:.1f} MB" + (f", kept in {bag}" if args.keep else ""))
+    if args.json:
+        args.json.write_text(json.dumps({"command": shlex.join([sys.executable, *sys.argv]), "muscles": len(names),
+                                         "duration_s": duration, "minutes": rows, "rss_start_mb": rss[0][1], "rss_end_mb": rss[-1][1],
+                                         "rss_max_mb": max(m for _, m in rss), "received": len(forces), "in_bag": len(recorded),
+                                         "missing_from_bag": missing}, indent=2))
     if not args.keep:
         shutil.rmtree(work)
     return 1 if missing else 0

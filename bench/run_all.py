@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""Run every benchmark in bench/ and write one report (`make bench`).
+
+    python bench/run_all.py [--quick] [--only NAME,...] [--report FILE.md] [--json FILE.json]
+
+Runs each script of SCRIPTS that exists as a subprocess of this Python, from the repository root,
+with `--json FILE` (FILE next to the JSON report: bench/results/<script>.json by default) and
+`--quick` when given, printing its output as it runs; missing scripts are skipped with a note.
+Writes a markdown report (default bench/results/report.md) and a JSON file (default
+bench/results/report.json) with the command, date, CPU, core count, load average, numpy and Python
+versions, and per benchmark its command, status, wall time, printed tables, its JSON, and every
+figure it reports as min / median / max. Exits 1 if a benchmark failed.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+
+from bench_core import cpu_model  # noqa: E402
+
+SCRIPTS = ("bench_core.py", "bench_opensim.py", "bench_mujoco.py", "bench_node.py", "bench_replay.py",
+           "bench_memory.py", "soak.py")
+NOT_IDENTIFYING = ("steps", "repeats", "outputs")  # integers that describe a run, not name a figure
+
+
+def figures(node, where=()):
+    """Every min / median / max triple in a benchmark's JSON (keys min_X, median_X, max_X of one
+    object), as rows {where, figure: X, min, median, max}; `where` names the enclosing records by their
+    string and integer fields and the keys leading to them."""
+    rows = []
+    if isinstance(node, list):
+        for item in node:
+            rows += figures(item, where)
+    elif isinstance(node, dict):
+        ids = [f"{k}={v}" for k, v in node.items() if isinstance(v, (str, int)) and not isinstance(v, bool)
+               and k not in NOT_IDENTIFYING and not k.startswith(("min_", "median_", "max_"))]
+        here = where + tuple(ids)
+        for key in node:
+            suffix = key[len("median_"):] if key.startswith("median_") else None
+            if suffix and f"min_{suffix}" in node and f"max_{suffix}" in node:
+                rows.append({"where": " ".join(here), "figure": suffix, "min": node[f"min_{suffix}"],
+                             "median": node[key], "max": node[f"max_{suffix}"]})
+        for key, value in node.items():
+            if key != "machine" and isinstance(value, (dict, list)):
+                rows += figures(value, here + (key,))
+    return rows
+
+
+def run(script, quick, outdir):
+    """Run one benchmark script (its JSON written to outdir); returns its entry of the report."""
+    json_path = os.path.join(outdir, script.replace(".py", ".json"))
+    if os.path.exists(json_path):
+        os.remove(json_path)  # a stale file from an earlier run must not pass for this run's
+    shown = os.path.relpath(json_path, ROOT) if json_path.startswith(ROOT + os.sep) else json_path
+    args = [os.path.join("bench", script)] + (["--quick"] if quick else []) + ["--json", shown]
+    command = "python " + " ".join(shlex.quote(a) for a in args)
+    print(f"\n=== {script}: {command}", flush=True)
+    lines = []
+    start = time.perf_counter()
+    with tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen([sys.executable, *args], cwd=ROOT, stdout=subprocess.PIPE, stderr=err, text=True)
+        for line in proc.stdout:
+            print(line, end="", flush=True)
+            lines.append(line)
+        proc.wait()
+        err.seek(0)
+        stderr = err.read()
+    entry = {"script": script, "command": command, "returncode": proc.returncode,
+             "wall_s": time.perf_counter() - start, "stdout": "".join(lines)}
+    if proc.returncode == 0 and os.path.exists(json_path):
+        with open(json_path) as f:
+            entry["json"] = json.load(f)
+        entry["status"] = "ok"
+        entry["figures"] = figures(entry["json"])
+    else:
+        entry["status"] = "failed" if proc.returncode else "no JSON written"
+        entry["stderr_tail"] = stderr[-4000:]
+        print(f"--- {script} {entry['status']} (exit {proc.returncode}):\n{entry['stderr_tail']}", file=sys.stderr)
+    return entry
+
+
+def markdown(report):
+    m = report["machine"]
+    out = [
+        "# muscle_ros benchmarks", "",
+        f"- Command (from the repository root): `{report['command']}`",
+        f"- Date: {report['date']}",
+        f"- CPU: {m['cpu']} ({m['cores']} cores); load average at start {m['load_start']}, at end {m['load_end']}",
+        f"- numpy {m['numpy']}, Python {m['python']}, {m['platform']}", "",
+        "| benchmark | status | wall [s] | command |", "|---|---|---:|---|",
+    ]
+    for e in report["benchmarks"]:
+        wall = f"{e['wall_s']:.1f}" if "wall_s" in e else ""
+        out.append(f"| {e['script']} | {e['status']} | {wall} | `{e.get('command', '')}` |")
+    for e in report["benchmarks"]:
+        if "command" not in e:
+            continue
+        out += ["", f"## {e['script']}", "", f"Run as: `{e['command']}` ({e['status']})", ""]
+        out += [e["stdout"].rstrip()] if e["stdout"].strip() else []
+        if e.get("figures"):
+            out += ["", "Figures (min / median / max):", "", "| where | figure | min | median | max |",
+                    "|---|---|---:|---:|---:|"]
+            out += [f"| {r['where']} | {r['figure']} | {r['min']:.4g} | {r['median']:.4g} | {r['max']:.4g} |"
+                    for r in e["figures"]]
+        if e.get("stderr_tail"):
+            out += ["", "```", e["stderr_tail"].rstrip(), "```"]
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="pass --quick to every benchmark")
+    ap.add_argument("--only", help="comma-separated script names (default: all of SCRIPTS)")
+    ap.add_argument("--report", default=os.path.join(HERE, "results", "report.md"), help="markdown report path")
+    ap.add_argument("--json", default=os.path.join(HERE, "results", "report.json"), help="JSON report path")
+    args = ap.parse_args(argv)
+    scripts = [s if s.endswith(".py") else s + ".py" for s in args.only.split(",")] if args.only else SCRIPTS
+    command = " ".join(["python bench/run_all.py"] + [shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)])
+    report = {
+        "command": command,
+        "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+        "machine": {"cpu": cpu_model(), "cores": os.cpu_count(), "numpy": np.__version__,
+                    "python": platform.python_version(), "platform": platform.platform(),
+                    "load_start": [round(x, 2) for x in os.getloadavg()]},
+        "benchmarks": [],
+    }
+    outdir = os.path.dirname(os.path.abspath(args.json))
+    os.makedirs(outdir, exist_ok=True)
+    for script in scripts:
+        if os.path.exists(os.path.join(HERE, script)):
+            report["benchmarks"].append(run(script, args.quick, outdir))
+        else:
+            print(f"\n=== {script}: not present, skipped", flush=True)
+            report["benchmarks"].append({"script": script, "status": "skipped (not present)"})
+    report["machine"]["load_end"] = [round(x, 2) for x in os.getloadavg()]
+    for path, text in ((args.report, markdown(report)), (args.json, json.dumps(report, indent=1))):
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        with open(path, "w") as f:
+            f.write(text)
+    print(f"\nReport: {args.report}, {args.json}  |  reproduce: `{command}`")
+    return 0 if all(e["status"] in ("ok", "skipped (not present)") for e in report["benchmarks"]) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
