@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import shlex
@@ -32,6 +31,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 from muscle_ros.core import MuscleBank  # noqa: E402  (after the path set-up)
+from muscle_ros.core.params import CURVES  # noqa: E402
 
 MODELS = ("1a", "1b", "2a", "2b", "3a", "3b")
 SIZES = (1, 10, 100, 1000, 10000)
@@ -41,15 +41,8 @@ WARMUP = 20  # steps before timing (first-step effects, caches)
 
 
 def curve_families():
-    """'anderson2007', plus 'thelen2003' when its module exists and imports."""
-    families = ["anderson2007"]
-    try:
-        from muscle_ros.core import thelen2003  # noqa: F401
-    except Exception:  # missing or broken: benchmark the seed's curves only
-        pass
-    else:
-        families.append("thelen2003")
-    return families
+    """Every curve family of the core."""
+    return list(CURVES)
 
 
 def random_muscles(model, curves, n, rng):
