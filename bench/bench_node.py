@@ -48,9 +48,7 @@ while time.monotonic() - t0 < duration:
     pu.publish(JointState(header=JointState().header.__class__(stamp=st), name=names, position=u))
     pl.publish(JointState(header=JointState().header.__class__(stamp=st), name=names, position=lengths, velocity=[0.0] * len(names)))
     stamps.append(ns)
-    next_t = t0 + k * period
-    while time.monotonic() < next_t:
-        pass
+    time.sleep(max(0.0, t0 + k * period - time.monotonic()))  # sleep, not spin: the node needs the cores
 print(" ".join(map(str, stamps)), flush=True)
 '''
 
