@@ -245,10 +245,9 @@ class MuscleBank:
             lmt, vmt, flags = self._sanitize_geometry(lmt, vmt)
             drive = self._sanitize_drive(drive, flags)
         n = self._substeps(drive, dt)
-        n_max = int(np.max(n))
         lmt0 = self._lmt
         a_start = self._a
-        if np.ndim(n) == 0:
+        if isinstance(n, int):
             h = dt / n
             for k in range(1, n + 1):
                 if n == 1:
@@ -258,6 +257,7 @@ class MuscleBank:
                     lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
                 self._advance(lmt_a, lmt_b, a_start, drive, h, k, n, None, flags)
         else:
+            n_max = int(n.max())
             h = dt / n  # each muscle its own substep: its result never depends on the others
             span = lmt - lmt0
             for k in range(1, n_max + 1):
@@ -276,13 +276,13 @@ class MuscleBank:
         base = max(1, math.ceil(dt / self.max_step - 1e-9))
         change = np.abs(np.minimum(np.maximum(drive, p.min_activation), _ONE) - self._a)
         if self.input_mode == "excitation":
-            if float(np.max(change)) * dt / self._fastest_tau <= MAX_ACTIVATION_STEP:
+            if float(change.max()) * dt / self._fastest_tau <= MAX_ACTIVATION_STEP:
                 return base
             # the first-order response over dt, at its initial rate
             tau = activation.time_constant(self._a, np.minimum(np.maximum(drive, p.min_activation), _ONE),
                                            p.activation_time_constant, p.deactivation_time_constant)
             change = change * (1.0 - np.exp(-dt / tau))
-        elif float(np.max(change)) <= MAX_ACTIVATION_STEP:
+        elif float(change.max()) <= MAX_ACTIVATION_STEP:
             return base
         by_activation = np.minimum(np.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)
         return np.maximum(by_activation, base).astype(np.int64)
@@ -295,7 +295,7 @@ class MuscleBank:
             s = g.sl
             history = self._history[:, s]
             L, v, ok, lead, gap = elastic.step(self._L[s], self._v[s], lmt_a[s], lmt_b[s], a_stage[s], a_end[s],
-                                               h if np.ndim(h) == 0 else h[s], g.p, g.curves, history)
+                                               h if isinstance(h, float) else h[s], g.p, g.curves, history)
             good = ok & np.isfinite(L)
             if active is None and np.count_nonzero(good) == good.size:
                 history[1], history[3] = history[0], history[2]
@@ -318,7 +318,7 @@ class MuscleBank:
         if self.input_mode == "activation":
             # a(t) is an input: linear from the previous call's value to the new one.
             target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
-            if np.ndim(n) == 0 and n == 1:  # the general formulas with k = n = 1, without their exact no-ops
+            if isinstance(n, int) and n == 1:  # the general formulas with k = n = 1, without their exact no-ops
                 a1 = a_start + (target - a_start)
                 return a_start + _GAMMA * (a1 - a_start), a1
             a0 = a_start + (k - 1) / n * (target - a_start)

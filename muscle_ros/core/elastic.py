@@ -130,7 +130,7 @@ def step(L, v_prev, lmt0, lmt1, a_stage, a1, h, p, curves, history=None):
     extrapolated linearly from the last two steps. Both vary smoothly with time, stiff or not, so
     the predictors' error is beta O(h^2) (~1e-10 L_o at 1 kHz for smooth inputs).
     """
-    beta, rest = _step_constants(h) if np.ndim(h) == 0 else (GAMMA * h, (1.0 - GAMMA) * h)  # h per muscle
+    beta, rest = _step_constants(h) if isinstance(h, float) else (GAMMA * h, (1.0 - GAMMA) * h)  # h per muscle
     lmt_stage = lmt0 + _GAMMA * (lmt1 - lmt0)
     if history is None:
         x1 = L + beta * v_prev
