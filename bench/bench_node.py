@@ -25,6 +25,9 @@ import numpy as np
 import psutil
 import yaml
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_core import cpu_model  # noqa: E402  (bench/ is the script's directory)
+
 REPO = Path(__file__).resolve().parent.parent
 PROBE = "probe"
 PUBLISHER = r'''
@@ -165,17 +168,10 @@ def main(argv=None):
     duration = 3.0 if args.quick else args.duration
     rows = [run(n, duration, publish_details=not args.no_details) for n in sizes]
     cmd = "python bench/bench_node.py " + " ".join(argv if argv is not None else sys.argv[1:])
-    print(f"Reproduce: `{cmd}`  |  CPU: {_cpu()}\n")
+    print(f"Reproduce: `{cmd}`  |  CPU: {cpu_model()}\n")
     print(table(rows))
     if args.json:
-        args.json.write_text(json.dumps({"command": cmd, "cpu": _cpu(), "node": rows}, indent=2))
-
-
-def _cpu() -> str:
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown"
+        args.json.write_text(json.dumps({"command": cmd, "cpu": cpu_model(), "node": rows}, indent=2))
 
 
 if __name__ == "__main__":

@@ -17,3 +17,13 @@ def _ros_library_path():
     if _LIBRARY_PATH is not None:
         os.environ["LD_LIBRARY_PATH"] = _LIBRARY_PATH
     yield
+
+
+@pytest.fixture
+def ros(tmp_path):
+    """One test's ROS world (ros_harness.RosTest): its own domain; every process it started ended."""
+    from ros_harness import RosTest
+
+    world = RosTest(tmp_path)
+    yield world
+    world.close()

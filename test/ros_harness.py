@@ -106,3 +106,12 @@ class RosTest:
         rclpy.shutdown(context=self.context)
         self._domain_lock.close()
 
+
+
+def latest_status(diagnostics, name: str):
+    """The newest DiagnosticStatus 'muscle_node: <name>' among DiagnosticArray messages, or None."""
+    for msg in reversed(diagnostics):
+        for s in msg.status:
+            if s.name == f"muscle_node: {name}":
+                return s
+    return None

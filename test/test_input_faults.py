@@ -20,7 +20,7 @@ from sensor_msgs.msg import JointState
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.cdr import decode_joint_state
 from muscle_ros.core import MuscleBank
-from ros_harness import RosTest, write_params
+from ros_harness import RosTest, latest_status, write_params
 
 REPO = Path(__file__).resolve().parents[1]
 MUSCLES = {"simple": {"model": "1a", "max_isometric_force": 500.0},
@@ -107,11 +107,7 @@ class Watch:
         ros.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 100)
 
     def status(self, name):
-        for msg in reversed(self.diagnostics):
-            for s in msg.status:
-                if s.name == f"muscle_node: {name}":
-                    return s
-        return None
+        return latest_status(self.diagnostics, name)
 
     def wait_inputs(self, level, what):
         """Spin until diagnostics `inputs` has this level; return that message's stamp [ns]."""

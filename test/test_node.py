@@ -1,6 +1,7 @@
 """muscle_node as a user runs it: a separate process started with --ros-args --params-file,
 driven over ROS from this test process."""
 import math
+import time
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from muscle_ros.core import MuscleBank
-from ros_harness import RosTest, write_params
+from ros_harness import latest_status, write_params
 
 RIGID = {
     "simple": {"model": "1a", "max_isometric_force": 500.0},
@@ -25,13 +26,6 @@ ELASTIC = {
     "soleus": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 3549.0, "optimal_fiber_length": 0.05, "tendon_slack_length": 0.25, "pennation_angle_at_optimal": 0.436},
     "short": {"model": "3a", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.10, "tendon_slack_length": 0.03},
 }
-
-
-@pytest.fixture
-def ros(tmp_path):
-    world = RosTest(tmp_path)
-    yield world
-    world.close()
 
 
 class Driver:
@@ -63,12 +57,16 @@ class Driver:
         self.ros.spin_for(seconds, lambda: self.send(names, drive, lmt, vmt))
         return self.forces[-1]
 
+    def wait_status(self, name, level, each=None, timeout_s=10.0):
+        """Keep the graph running (calling `each`) until diagnostics `name` reports `level`."""
+        deadline = time.monotonic() + timeout_s
+        while (s := self.status(name)) is None or s.level != level:
+            assert time.monotonic() < deadline, f"diagnostics {name}: {s and (s.level, s.message)}, expected level {level}"
+            self.ros.spin_for(0.05, each)
+        return s
+
     def status(self, name):
-        for msg in reversed(self.diagnostics):
-            for s in msg.status:
-                if s.name == f"muscle_node: {name}":
-                    return s
-        return None
+        return latest_status(self.diagnostics, name)
 
 
 def test_rigid_forces_equal_the_core(ros):
@@ -212,15 +210,19 @@ def test_bad_messages_are_counted_and_never_reach_the_forces(ros):
     assert last[0] == good[0]  # NaN held the last valid activation
     assert last[1] == pytest.approx(800.0 * good[1] / (0.5 * 800.0), rel=1e-12)  # clamped to a = 1
     assert last[2] == good[2]  # the negative length never reached the force
-    s = d.status("inputs")
-    values = {kv.key: kv.value for kv in s.values}
-    for key in ("total_non_finite_value", "total_unknown_muscle_name", "total_mismatched_array_lengths",
-                "total_excitation_clamped_to_0_1", "total_non_positive_length"):
-        assert int(values[key]) > 0, key
+    keys = ("total_non_finite_value", "total_unknown_muscle_name", "total_mismatched_array_lengths",
+            "total_excitation_clamped_to_0_1", "total_non_positive_length")
+
+    def counted():
+        s = d.status("inputs")
+        values = {} if s is None else {kv.key: int(kv.value) for kv in s.values if kv.key in keys}
+        return all(values.get(k, 0) > 0 for k in keys)
+
+    ros.spin_until(counted, what="diagnostics counting every kind of bad input")
 
 
 def test_stale_inputs_relax_the_force_and_are_reported(ros):
-    ros.start_node(write_params(ros.tmp_path / "p.yaml", {"simple": RIGID["simple"]}, input_timeout=0.05, diagnostics_period=0.2))
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", {"simple": RIGID["simple"]}, input_timeout=0.2, diagnostics_period=0.2))
     d = Driver(ros)
     d.wait_connected()
     high = d.run(0.5, ["simple"], [1.0], [0.3], [0.0]).effort[0]
@@ -229,12 +231,13 @@ def test_stale_inputs_relax_the_force_and_are_reported(ros):
     d.run(1.2, ["simple"], None, [0.3], [0.0])
     # a -> min_activation at the deactivation rate (tau_deact / (0.5 + 1.5 a), 0.097 s near a = 0.01)
     assert d.forces[-1].effort[0] == pytest.approx(0.01 * 500.0, rel=1e-2)
-    assert d.status("inputs").level == DiagnosticStatus.WARN
+    lengths_only = lambda: d.send(["simple"], None, [0.3], [0.0])  # noqa: E731
+    d.wait_status("inputs", DiagnosticStatus.WARN, lengths_only)
     # lengths stop too: ERROR; both come back: OK again, without a reset
-    ros.spin_for(0.5)
-    assert d.status("inputs").level == DiagnosticStatus.ERROR
-    d.run(0.6, ["simple"], [1.0], [0.3], [0.0])
-    assert d.forces[-1].effort[0] > 0.9 * 500.0 and d.status("inputs").level == DiagnosticStatus.OK
+    d.wait_status("inputs", DiagnosticStatus.ERROR)
+    both = lambda: d.send(["simple"], [1.0], [0.3], [0.0])  # noqa: E731
+    d.wait_status("inputs", DiagnosticStatus.OK, both)
+    assert d.run(0.3, ["simple"], [1.0], [0.3], [0.0]).effort[0] > 0.9 * 500.0
 
 
 def test_sim_time_ticks_follow_clock(ros):

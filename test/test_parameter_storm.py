@@ -5,7 +5,6 @@ import random
 import time
 
 import numpy as np
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -15,7 +14,7 @@ from sensor_msgs.msg import JointState
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.cdr import decode_joint_state
 from muscle_ros.recording import decode_control
-from ros_harness import RosTest, write_params
+from ros_harness import write_params
 
 F0 = 1000.0
 MUSCLES = {"m1": {"model": "1a", "max_isometric_force": F0}, "m2": {"model": "1a", "max_isometric_force": F0}}
@@ -24,13 +23,6 @@ A = 0.5
 STORM_S = 4.0
 REQUEST_PERIOD = 0.01  # [s] per client: ~100 requests/s each
 MAX_IN_FLIGHT = 20  # per client
-
-
-@pytest.fixture
-def ros(tmp_path):
-    world = RosTest(tmp_path)
-    yield world
-    world.close()
 
 
 class Client:

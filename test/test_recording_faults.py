@@ -17,7 +17,7 @@ from std_srvs.srv import SetBool
 
 from muscle_ros.bag.reader import BagReader, BagWarning
 from muscle_ros.cdr import decode_joint_state
-from ros_harness import RosTest, write_params
+from ros_harness import RosTest, latest_status, write_params
 
 MUSCLES = {"simple": {"model": "1a", "max_isometric_force": 500.0},
            "soleus": {"model": "3b", "max_isometric_force": 3549.0, "optimal_fiber_length": 0.05,
@@ -26,13 +26,6 @@ NAMES = list(MUSCLES)
 RATE = 500.0  # [Hz]: the test process receives every tendon_force at this rate
 IN_FLIGHT = 5  # published by the node but not yet delivered when it stopped
 FLUSH_PERIOD = 1.0  # [s] the node's recorder finalises a chunk at least this often (README, Recording)
-
-
-@pytest.fixture
-def ros(tmp_path):
-    world = RosTest(tmp_path)
-    yield world
-    world.close()
 
 
 class Stream:
@@ -61,11 +54,7 @@ class Stream:
         self.ros.spin_for(seconds, self.send)
 
     def status(self, name):
-        for msg in reversed(self.diagnostics):
-            for s in msg.status:
-                if s.name == f"muscle_node: {name}":
-                    return s
-        return None
+        return latest_status(self.diagnostics, name)
 
 
 def start(ros, **params):
