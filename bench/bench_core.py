@@ -100,6 +100,12 @@ def time_steps(model, curves, n, steps, repeats, seed=0):
     return per_step
 
 
+def write_json(path, machine: dict, results: list) -> None:
+    """The figures of a benchmark script as JSON (the form bench/run_all.py collects)."""
+    with open(path, "w") as f:
+        json.dump({"machine": machine, "results": results}, f, indent=1)
+
+
 def cpu_model():
     try:
         with open("/proc/cpuinfo") as f:
@@ -160,8 +166,7 @@ def main(argv=None):
     for r in results:
         print(f"| {r['curves']} | {r['model']} | {r['n']} | {r['min_us']:.1f} | {r['median_us']:.1f} | {r['max_us']:.1f} | {r['muscle_steps_per_s']:.3g} |")
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"machine": machine, "results": results}, f, indent=1)
+        write_json(args.json, machine, results)
     return 0
 
 

@@ -27,7 +27,6 @@ MuJoCo is faster), measured in the same run.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import shlex
@@ -39,7 +38,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from bench_core import cpu_model, random_muscles  # noqa: E402  (bench/ is the script's directory)
+from bench_core import cpu_model, random_muscles, write_json  # noqa: E402  (bench/ is the script's directory)
 from muscle_ros.core import MuscleBank  # noqa: E402
 
 RATE = 1000.0  # [Hz]
@@ -173,8 +172,7 @@ def main(argv=None):
         cells = [f"{r[x]['min_us']:.1f} / {r[x]['median_us']:.1f} / {r[x]['max_us']:.1f}" for x in labels]
         print(f"| {r['n']} | " + " | ".join(cells) + f" | {r['ratio_mj_step']:.2f} | {r['ratio_mj_fwdActuation']:.2f} |")
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"machine": machine, "results": results}, f, indent=1)
+        write_json(args.json, machine, results)
     return 0
 
 

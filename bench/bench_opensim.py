@@ -26,7 +26,6 @@ A script: asserts nothing.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import shlex
@@ -39,7 +38,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from bench_core import cpu_model  # noqa: E402  (bench/ is the script's directory)
+from bench_core import cpu_model, write_json  # noqa: E402  (bench/ is the script's directory)
 from muscle_ros import opensim_reference as ref  # noqa: E402
 from muscle_ros.core import MuscleBank, validate_muscle  # noqa: E402
 
@@ -220,8 +219,7 @@ def main(argv=None):
             for acc, e in r["opensim_also"].items():
                 print(f"| {r['n']} | {acc} | {cell(e)} | {e['ratio']:.3g}x | {e['error_Fo']:.2e} | {r['ours_error_Fo']:.2e} |")
     if args.json:
-        with open(args.json, "w") as f:
-            json.dump({"machine": machine, "results": results}, f, indent=1)
+        write_json(args.json, machine, results)
     return 0
 
 
