@@ -23,7 +23,6 @@ NAME = "anderson2007"
 
 FL_SHAPE = 17.33  # Eq 10
 FV_MAX = 1.8  # Eq 11: F_V -> 1.8 for fast lengthening, 0 for fast shortening; F_V(0) = 0.9
-FV_AT_ZERO = FV_MAX / 2
 PE_SCALE, PE_RATE, PE_SHIFT = 3e4, 6.0, 3.2  # Eq 12
 # Eq 45 replaced: the exact inverse of Eq 11 is used on F~ in [5 %, 95 %] of 1.8 (|vN| <= 2.944)
 # and continued linearly (C1) outside, so that every F~ gives a finite velocity.

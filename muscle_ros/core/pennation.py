@@ -33,7 +33,3 @@ def minimum_fiber_length(optimal_fiber_length, w, maximum_pennation_angle):
     clamp), and never below 1 % of L_o (an unpennated fibre cannot reach zero length)."""
     return np.maximum(w / np.sin(maximum_pennation_angle), 0.01 * optimal_fiber_length)
 
-
-def angle(w, fiber_length):
-    """alpha [rad] from Eq 3."""
-    return np.arcsin(np.minimum(w / fiber_length, 1.0))
