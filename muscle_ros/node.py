@@ -27,7 +27,7 @@ from . import cdr
 from .core import ParameterError
 from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
-from .engine import Engine
+from .engine import NEVER, Engine
 from .recording import CONTROL_ROLE, DETAIL_ROLES, NodeRecorder, encode_outputs, output_arrays, parameter_snapshot, stamp_ns
 from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
 
@@ -308,7 +308,7 @@ class MuscleNode(Node):
         e = self.engine
         limit = e.stale_before(self._now_ns())
         drive_stale = int(np.count_nonzero(e.drive_time < limit))
-        missing = int(np.count_nonzero(e.length_time == -(2**62)))
+        missing = int(np.count_nonzero(e.length_time == NEVER))
         length_stale = int(np.count_nonzero(e.length_time < limit))
         counts = dict(e.counts)
         new = {k: v - self._counts_reported.get(k, 0) for k, v in counts.items() if v != self._counts_reported.get(k, 0)}

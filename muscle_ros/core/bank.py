@@ -244,7 +244,8 @@ class MuscleBank:
         else:
             lmt, vmt, flags = self._sanitize_geometry(lmt, vmt)
             drive = self._sanitize_drive(drive, flags)
-        n = self._substeps(drive, dt)
+        target = np.minimum(np.maximum(drive, self._all.min_activation), _ONE)  # u or a(t), in [a_min, 1]
+        n = self._substeps(target, dt)
         lmt0 = self._lmt
         a_start = self._a
         if isinstance(n, int):
@@ -255,7 +256,7 @@ class MuscleBank:
                 else:
                     lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
                     lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
-                self._advance(lmt_a, lmt_b, a_start, drive, h, k, n, None, flags)
+                self._advance(lmt_a, lmt_b, a_start, target, h, k, n, None, flags)
         else:
             n_max = int(n.max())
             h = dt / n  # each muscle its own substep: its result never depends on the others
@@ -264,33 +265,33 @@ class MuscleBank:
                 active = None if k <= int(np.min(n)) else k <= n
                 lmt_a = lmt0 + (k - 1) / n * span
                 lmt_b = np.where(k >= n, lmt, lmt0 + np.minimum(k, n) / n * span)
-                self._advance(lmt_a, lmt_b, a_start, drive, h, k, n, active, flags)
+                self._advance(lmt_a, lmt_b, a_start, target, h, k, n, active, flags)
         self._lmt, self._vmt, self._drive = lmt, vmt, drive
         return self._evaluate(lmt, vmt, flags)
 
-    def _substeps(self, drive, dt):
+    def _substeps(self, target, dt):
         """Substeps: dt / max_step, and per muscle enough that no activation moves by more than
         MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason). A scalar when
-        every muscle takes the same number (the usual case, checked with a cheap bound)."""
+        every muscle takes the same number (the usual case, checked with a cheap bound). `target`: the
+        drive clamped to [min_activation, 1]."""
         p = self._all
         base = max(1, math.ceil(dt / self.max_step - 1e-9))
-        change = np.abs(np.minimum(np.maximum(drive, p.min_activation), _ONE) - self._a)
+        change = np.abs(target - self._a)
         if self.input_mode == "excitation":
             if float(change.max()) * dt / self._fastest_tau <= MAX_ACTIVATION_STEP:
                 return base
             # the first-order response over dt, at its initial rate
-            tau = activation.time_constant(self._a, np.minimum(np.maximum(drive, p.min_activation), _ONE),
-                                           p.activation_time_constant, p.deactivation_time_constant)
+            tau = activation.time_constant(self._a, target, p.activation_time_constant, p.deactivation_time_constant)
             change = change * (1.0 - np.exp(-dt / tau))
         elif float(change.max()) <= MAX_ACTIVATION_STEP:
             return base
         by_activation = np.minimum(np.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)
         return np.maximum(by_activation, base).astype(np.int64)
 
-    def _advance(self, lmt_a, lmt_b, a_start, drive, h, k, n, active, flags):
+    def _advance(self, lmt_a, lmt_b, a_start, target, h, k, n, active, flags):
         """Substep k of n (n, h: scalars or per-muscle arrays) from L^MT lmt_a to lmt_b; only the
         `active` muscles (None = all) take it."""
-        a_stage, a_end = self._activation_path(a_start, drive, h, k, n)
+        a_stage, a_end = self._activation_path(a_start, target, h, k, n)
         for g in self._elastic:
             s = g.sl
             history = self._history[:, s]
@@ -312,22 +313,21 @@ class MuscleBank:
             history[2] = np.where(good & np.isfinite(gap), gap, np.where(taking, 0.0, history[2]))
         self._a = a_end if active is None else np.where(active, a_end, self._a)
 
-    def _activation_path(self, a_start, drive, h, k, n):
-        """Activation at t + gamma h and t + h of substep k of n (self._a is the value at t)."""
+    def _activation_path(self, a_start, target, h, k, n):
+        """Activation at t + gamma h and t + h of substep k of n (self._a is the value at t);
+        `target` is the drive clamped to [min_activation, 1]."""
         p = self._all
         if self.input_mode == "activation":
             # a(t) is an input: linear from the previous call's value to the new one.
-            target = np.minimum(np.maximum(drive, p.min_activation), _ONE)
             if isinstance(n, int) and n == 1:  # the general formulas with k = n = 1, without their exact no-ops
                 a1 = a_start + (target - a_start)
                 return a_start + _GAMMA * (a1 - a_start), a1
             a0 = a_start + (k - 1) / n * (target - a_start)
             a1 = a_start + np.minimum(k, n) / n * (target - a_start)
             return a0 + elastic.GAMMA * (a1 - a0), a1
-        u = np.minimum(np.maximum(drive, p.min_activation), 1.0)
-        rate = activation.exponential_midpoint(self._a, u, h, p.activation_time_constant, p.deactivation_time_constant)
-        gap = self._a - u
-        return u + gap * np.exp(-elastic.GAMMA * h * rate), u + gap * np.exp(-h * rate)
+        rate = activation.exponential_midpoint(self._a, target, h, p.activation_time_constant, p.deactivation_time_constant)
+        gap = self._a - target
+        return target + gap * np.exp(-elastic.GAMMA * h * rate), target + gap * np.exp(-h * rate)
 
     def _evaluate(self, lmt, vmt, flags) -> BankOutputs:
         out = self._out

@@ -132,20 +132,20 @@ def step(L, v_prev, lmt0, lmt1, a_stage, a1, h, p, curves, history=None):
     """
     beta, rest = _step_constants(h) if isinstance(h, float) else (GAMMA * h, (1.0 - GAMMA) * h)  # h per muscle
     lmt_stage = lmt0 + _GAMMA * (lmt1 - lmt0)
-    if history is None:
-        x1 = L + beta * v_prev
-    else:
-        x1 = L + beta * (v_prev + (history[0] + history[0] - history[1]))
-    y1, ok1 = _stage(L, beta, lmt_stage, a_stage, x1, p, curves)
+    y1, ok1 = _stage(L, beta, lmt_stage, a_stage, _predictor(L, beta, v_prev, history, 0), p, curves)
     v1 = (y1 - L) / beta
     c2 = L + rest * v1
-    if history is None:
-        x2 = c2 + beta * v1
-    else:
-        x2 = c2 + beta * (v1 + (history[2] + history[2] - history[3]))
-    y2, ok2 = _stage(c2, beta, lmt1, a1, x2, p, curves)
+    y2, ok2 = _stage(c2, beta, lmt1, a1, _predictor(c2, beta, v1, history, 2), p, curves)
     v2 = (y2 - c2) / beta
     return y2, v2, ok1 & ok2, v1 - v_prev, v2 - v1
+
+
+def _predictor(base, beta, slope, history, row):
+    """Newton's starting point base + beta (slope + d), d extrapolated linearly from history rows
+    `row` (last step) and `row + 1` (the one before); d = 0 without history."""
+    if history is None:
+        return base + beta * slope
+    return base + beta * (slope + (history[row] + history[row] - history[row + 1]))
 
 
 @functools.lru_cache(maxsize=16)
