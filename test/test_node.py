@@ -41,9 +41,12 @@ class Driver:
         n.create_subscription(JointState, "muscle_state", self.states.append, 100)
         n.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
 
-    def wait_connected(self):
+    def wait_connected(self, ticking=True):
+        """Until both inputs are matched and, for a ticking node, the first tendon_force has arrived
+        (proving the output connection; a sim-time node without /clock does not tick)."""
+        outputs = (lambda: len(self.forces) > 0) if ticking else (lambda: self.ros.node.count_publishers("tendon_force") > 0)
         self.ros.spin_until(lambda: self.pub_drive.get_subscription_count() > 0 and self.pub_len.get_subscription_count() > 0
-                            and self.ros.node.count_publishers("tendon_force") > 0, what="the node's topics")
+                            and outputs(), what="the node's topics")
 
     def send(self, names, drive=None, lmt=None, vmt=None):
         if drive is not None:
@@ -244,7 +247,7 @@ def test_sim_time_ticks_follow_clock(ros):
     ros.start_node(write_params(ros.tmp_path / "p.yaml", {"simple": RIGID["simple"]}, rate_hz=100.0, input_timeout=10.0), "-p", "use_sim_time:=true")
     d = Driver(ros)
     clock = ros.node.create_publisher(Clock, "/clock", 10)
-    d.wait_connected()
+    d.wait_connected(ticking=False)
     ros.spin_until(lambda: clock.get_subscription_count() > 0, what="/clock subscriber")
     t = [1000.0]
 
