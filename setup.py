@@ -21,12 +21,17 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     python_requires=">=3.10",
-    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
+    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml",
+                      "distributed",  # muscle_batch / muscle_calibrate task engine (Dask)
+                      "cma",  # muscle_calibrate: CMA-ES
+                      *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
                  "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",
-                 "mujoco"],
+                 "mujoco",
+                 "pyarrow"],
         "plot": ["matplotlib"],
+        "parquet": ["pyarrow"],  # muscle_batch --parquet
     },
     zip_safe=True,
     entry_points={
