@@ -253,6 +253,7 @@ class Replayer:
         self.ticks = 0
         self._sequence = itertools.count()
         self._drive_role = self.settings["input_mode"]
+        self.on_tick = None  # callable(now_ns, {role: arrays}) called after every tick, or None
 
     def _write(self, role, data, log_time_ns, publish_time_ns=None):
         if self.writer is not None:
@@ -298,7 +299,10 @@ class Replayer:
         if self.writer is not None:
             for role, data in encode_outputs(now_ns, self.engine.names, arrays):
                 self._write(role, data, now_ns)
-        return dict(arrays)
+        arrays = dict(arrays)
+        if self.on_tick is not None:
+            self.on_tick(now_ns, arrays)
+        return arrays
 
 
 def run_recorded(reader, replayer: Replayer, inputs: dict, control: str | None, outputs: dict, verifier, progress) -> None:
@@ -433,6 +437,117 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@dataclass
+class ReplaySource:
+    """An open bag with what a replay needs: its recording metadata, parameters and input topics."""
+
+    reader: BagReader
+    info: dict | None  # the muscle_ros metadata record, None when not a muscle_node recording
+    recorded_topics: dict
+    params: Parameters | None
+    inputs: dict  # {role: topic}
+    has_inputs: bool
+
+
+def open_source(path, params: Parameters | None = None, mapping: dict | None = None) -> ReplaySource:
+    """Open a bag for replay; `params` (a --params-file) wins over the recording's. The caller closes reader."""
+    mapping = mapping or {}
+    reader = open_bag(path)
+    try:
+        info = recording_info(reader)
+        recorded_topics = json.loads(info["topics"]) if info else {}
+        if params is None and info is not None:
+            params = load_parameters(info["parameters"], f"{path} (metadata record {METADATA_NAME})")
+        roles = (params.settings["input_mode"], "musculotendon_state") if params else INPUT_ROLES
+        inputs = input_topics(reader, roles, recorded_topics, mapping, warn_missing=params is not None)
+        has_inputs = any(reader.topics[name].message_count for name in inputs.values())
+    except BaseException:
+        reader.close()
+        raise
+    return ReplaySource(reader, info, recorded_topics, params, inputs, has_inputs)
+
+
+def read_parameters(path: Path) -> Parameters:
+    """A --params-file."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise ReplayError(f"{path}: cannot read: {e.strerror or e}") from e
+    return load_parameters(text, str(path))
+
+
+@dataclass
+class ReplayResult:
+    """What an offline replay did. verify: (exit status, text) with --verify, else None."""
+
+    ticks: int
+    how: str  # "recorded ticks" or "fixed rate R Hz"
+    bag_seconds: float
+    elapsed: float  # [s] of wall time
+    output: Path | None
+    names: list
+    verify: tuple | None
+
+
+class _Silent:
+    def update(self, t_ns):
+        pass
+
+    def close(self):
+        pass
+
+
+def replay_offline(source: ReplaySource, given_params: bool = False, mapping: dict | None = None, rate: float | None = None,
+                   output: Path | None = None, write: bool = True, verify: bool = False, tolerance: float = 1e-9,
+                   on_tick=None, progress: bool = True) -> ReplayResult:
+    """Replay an opened source offline (recorded ticks, or fixed rate with given_params or rate).
+
+    write=False replays without an output bag; on_tick(now_ns, {role: (position, velocity, effort)})
+    sees every tick's outputs."""
+    mapping = mapping or {}
+    reader, info, recorded_topics, params = source.reader, source.info, source.recorded_topics, source.params
+    if params is None:
+        raise ReplayError(f"{reader.path}: not a muscle_node recording (no {METADATA_NAME} metadata record): give the parameters with --params-file")
+    outputs = {role: mapping.get(role) or recorded_topics.get(role) or f"/{role}" for role in OUTPUT_ROLES}
+    force = reader.topics.get(outputs["tendon_force"])
+    recorded = info is not None and not given_params and rate is None and force is not None and force.message_count > 0
+    if verify and not recorded:
+        raise ReplayError("--verify needs a muscle_node recording with its tendon_force messages, without --params-file and --rate")
+    if not recorded and not source.has_inputs:
+        raise ReplayError(f"{reader.path}: the input topics {', '.join(source.inputs.values())} hold no messages: nothing to replay at a fixed rate")
+    control = recorded_topics.get(CONTROL_ROLE) if recorded else None
+    out_topics = {**source.inputs, **({CONTROL_ROLE: control} if control else {}), **outputs}
+    if write:
+        output = output or default_output(reader.path)
+        writer = open_output(output, params.settings["record.compression"])
+    else:
+        output = writer = None
+    started = time.perf_counter()
+    progress = Progress(reader.time_span) if progress else _Silent()
+    try:
+        if writer is not None:
+            for topic, type_name in topic_types(out_topics).items():
+                writer.add_topic(topic, type_name)
+        replayer = Replayer(params, out_topics, writer)
+        replayer.on_tick = on_tick
+        if writer is not None:
+            snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
+            writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(reader.path)})
+        verifier = Verifier(tolerance, replayer.engine.names, reader.time_span[0]) if verify else None
+        if recorded:
+            run_recorded(reader, replayer, source.inputs, control, outputs, verifier, progress)
+        else:
+            run_fixed(reader, replayer, source.inputs, rate or params.settings["rate_hz"], progress)
+    finally:
+        progress.close()
+        if writer is not None:
+            writer.close()
+    span = reader.time_span
+    how = "recorded ticks" if recorded else f"fixed rate {rate or params.settings['rate_hz']:g} Hz"
+    return ReplayResult(replayer.ticks, how, (span[1] - span[0]) * 1e-9 if span else 0.0, time.perf_counter() - started,
+                        output, list(replayer.engine.names), verifier.report() if verifier is not None else None)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     ros_args = []
@@ -440,7 +555,7 @@ def main(argv=None) -> int:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i:]
     args = build_parser().parse_args(argv)
-    reader = None
+    source = None
     try:
         if args.rate is not None and not 0 < args.rate < np.inf:
             raise ReplayError(f"--rate {args.rate!r}: must be a positive number of Hz")
@@ -451,63 +566,19 @@ def main(argv=None) -> int:
         if args.verify and args.live:
             raise ReplayError("--verify and --live cannot be combined")
         mapping = parse_mapping(args.topic)
-        reader = open_bag(args.input)
-        info = recording_info(reader)
-        recorded_topics = json.loads(info["topics"]) if info else {}
-        if args.params_file is not None:
-            try:
-                text = args.params_file.read_text(encoding="utf-8")
-            except OSError as e:
-                raise ReplayError(f"{args.params_file}: cannot read: {e.strerror or e}") from e
-            params = load_parameters(text, str(args.params_file))
-        elif info is not None:
-            params = load_parameters(info["parameters"], f"{args.input} (metadata record {METADATA_NAME})")
-        else:
-            params = None
-        roles = (params.settings["input_mode"], "musculotendon_state") if params else INPUT_ROLES
-        inputs = input_topics(reader, roles, recorded_topics, mapping, warn_missing=params is not None)
-        has_inputs = any(reader.topics[name].message_count for name in inputs.values())
+        given = read_parameters(args.params_file) if args.params_file is not None else None
+        source = open_source(args.input, given, mapping)
         if args.live:
-            if not has_inputs:
-                raise ReplayError(f"{args.input}: the input topics {', '.join(inputs.values())} hold no messages")
-            return live(reader, inputs, args.rate or (params.settings["rate_hz"] if params else 1000.0), args.speed, [PROG, *ros_args])
-        if params is None:
-            raise ReplayError(f"{args.input}: not a muscle_node recording (no {METADATA_NAME} metadata record): give the parameters with --params-file")
-        outputs = {role: mapping.get(role) or recorded_topics.get(role) or f"/{role}" for role in OUTPUT_ROLES}
-        force = reader.topics.get(outputs["tendon_force"])
-        recorded = info is not None and args.params_file is None and args.rate is None and force is not None and force.message_count > 0
-        if args.verify and not recorded:
-            raise ReplayError("--verify needs a muscle_node recording with its tendon_force messages, without --params-file and --rate")
-        if not recorded and not has_inputs:
-            raise ReplayError(f"{args.input}: the input topics {', '.join(inputs.values())} hold no messages: nothing to replay at a fixed rate")
-        control = recorded_topics.get(CONTROL_ROLE) if recorded else None
-        output = args.output or default_output(args.input)
-        out_topics = {**inputs, **({CONTROL_ROLE: control} if control else {}), **outputs}
-        writer = open_output(output, params.settings["record.compression"])
-        started = time.perf_counter()
-        progress = Progress(reader.time_span)
-        try:
-            for topic, type_name in topic_types(out_topics).items():
-                writer.add_topic(topic, type_name)
-            replayer = Replayer(params, out_topics, writer)
-            snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
-            writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(args.input)})
-            verifier = Verifier(args.tolerance, replayer.engine.names, reader.time_span[0]) if args.verify else None
-            if recorded:
-                run_recorded(reader, replayer, inputs, control, outputs, verifier, progress)
-            else:
-                run_fixed(reader, replayer, inputs, args.rate or params.settings["rate_hz"], progress)
-        finally:
-            progress.close()
-            writer.close()
-        elapsed = time.perf_counter() - started
-        span = reader.time_span
-        bag_s = (span[1] - span[0]) * 1e-9 if span else 0.0
-        how = "recorded ticks" if recorded else f"fixed rate {args.rate or params.settings['rate_hz']:g} Hz"
-        print(f"{PROG}: {replayer.ticks} ticks ({how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
-              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {output}")
-        if verifier is not None:
-            status, text = verifier.report()
+            if not source.has_inputs:
+                raise ReplayError(f"{args.input}: the input topics {', '.join(source.inputs.values())} hold no messages")
+            rate = args.rate or (source.params.settings["rate_hz"] if source.params else 1000.0)
+            return live(source.reader, source.inputs, rate, args.speed, [PROG, *ros_args])
+        result = replay_offline(source, given is not None, mapping, args.rate, args.output, verify=args.verify, tolerance=args.tolerance)
+        bag_s, elapsed = result.bag_seconds, result.elapsed
+        print(f"{PROG}: {result.ticks} ticks ({result.how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
+              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {result.output}")
+        if result.verify is not None:
+            status, text = result.verify
             print(text, file=sys.stdout if status == 0 else sys.stderr)
             return status
         return 0
@@ -517,8 +588,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         return 130
     finally:
-        if reader is not None:
-            reader.close()
+        if source is not None:
+            source.reader.close()
 
 
 if __name__ == "__main__":

@@ -1,0 +1,96 @@
+"""muscle_batch: golden bags verified, a corrupt bag a failed row (never a failed batch), a sweep as
+variants, CSV and Parquet holding the same rows, and the same rows on a real local Dask cluster."""
+import csv
+import shutil
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from muscle_ros import batch
+from muscle_ros.distributed import TaskEngine
+
+GOLDEN = Path(__file__).parent / "data" / "golden"
+BAGS = sorted(p for p in GOLDEN.iterdir() if p.is_dir())
+TIMING = ("replay_seconds",)
+
+
+@pytest.fixture
+def bags(tmp_path):
+    """The golden bags, a file of garbage named .mcap, and an empty bag directory."""
+    garbage = tmp_path / "garbage.mcap"
+    garbage.write_bytes(b"\x89MCAP0\r\n" + b"\x00not a record" * 50)
+    empty = tmp_path / "empty_bag"
+    empty.mkdir()
+    return [*BAGS, garbage, empty]
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_verify_golden_bags_and_failed_rows(bags, tmp_path, capsys):
+    status = batch.main([*map(str, bags), "--verify", "--workers", "0", "--output", str(tmp_path / "out")])
+    assert status == 1  # two failed rows
+    rows = read_csv(tmp_path / "out.csv")
+    assert [r["bag"] for r in rows] == [str(b) for b in bags]
+    by_bag = {Path(r["bag"]).name: r for r in rows}
+    for bag in BAGS:
+        r = by_bag[bag.name]
+        assert r["status"] == "ok" and r["verify"] == "OK" and "max relative error 0 " in r["verify_detail"], r
+        assert int(r["ticks"]) > 900 and r["mode"] == "recorded ticks"
+        peaks = [float(v) for v in r["peak_forces_N"].split(";")]
+        assert len(peaks) == int(r["muscles"]) == len(r["muscle_names"].split(";"))
+        assert float(r["peak_force_N"]) == max(peaks) > float(r["mean_force_N"]) > 0
+    assert by_bag["garbage.mcap"]["status"] == "failed" and "garbage.mcap" in by_bag["garbage.mcap"]["error"]
+    assert by_bag["empty_bag"]["status"] == "failed" and by_bag["empty_bag"]["error"]
+    table = pq.read_table(tmp_path / "out.parquet").to_pylist()
+    assert [t["bag"] for t in table] == [r["bag"] for r in rows]
+    for t, r in zip(table, rows):
+        assert t["status"] == r["status"] and t["error"] == r["error"] and t["verify"] == r["verify"]
+        assert [float(v) for v in r["peak_forces_N"].split(";") if v] == t["peak_forces_N"]  # %.17g: exact
+    assert "2 failed" in capsys.readouterr().out
+
+
+def test_sweep_scales_the_force_of_model_1a(tmp_path):
+    bag = GOLDEN / "rigid_activation"
+    variants = batch.build_variants([], ["max_isometric_force=x1,x2", "m2a.max_isometric_force=500"])
+    assert [v.name for v in variants] == ["recorded:max_isometric_force=x1,m2a.max_isometric_force=500",
+                                          "recorded:max_isometric_force=x2,m2a.max_isometric_force=500"]
+    with TaskEngine(workers=0, progress=False) as engine:
+        one, two = batch.run_batch([bag], variants, engine)
+    assert one["status"] == two["status"] == "ok" and one["mode"].startswith("fixed rate")
+    names = one["muscle_names"]
+    i = names.index("m1a")  # model 1a: F = a F_o, and a does not depend on F_o (seed eq. 1)
+    assert two["peak_forces_N"][i] == pytest.approx(2 * one["peak_forces_N"][i], rel=1e-12)
+    j = names.index("m2a")  # an absolute value: both variants equal there
+    assert two["peak_forces_N"][j] == one["peak_forces_N"][j]
+
+
+def test_sweep_of_an_unknown_parameter_is_a_failed_row(tmp_path):
+    variants = batch.build_variants([], ["tendon_stiffness=1"])
+    with TaskEngine(workers=0, progress=False) as engine:
+        (row,) = batch.run_batch([GOLDEN / "rigid_activation"], variants, engine)
+    assert row["status"] == "failed" and "no parameter 'tendon_stiffness'" in row["error"]
+
+
+def test_bad_sweep_syntax_is_a_usage_error(tmp_path, capsys):
+    assert batch.main([str(BAGS[0]), "--sweep", "max_isometric_force", "--output", str(tmp_path / "o")]) == 2
+    assert "expected [MUSCLE.]PARAMETER=V1,V2" in capsys.readouterr().err
+
+
+def test_local_cluster_rows_equal_in_process_rows(bags, tmp_path):
+    copies = []
+    for k in range(3):  # more tasks than workers
+        for bag in BAGS:
+            copies.append(shutil.copytree(bag, tmp_path / f"{bag.name}_{k}"))
+    jobs = [*copies, bags[-2]]
+    variants = batch.build_variants([], [])
+    with TaskEngine(workers=0, progress=False) as engine:
+        reference = batch.run_batch(jobs, variants, engine, verify=True)
+    with TaskEngine(workers=2, progress=False) as engine:
+        rows = batch.run_batch(jobs, variants, engine, verify=True)
+    strip = [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+    assert strip == [{k: v for k, v in r.items() if k not in TIMING} for r in reference]
+    assert [r["status"] for r in rows] == ["ok"] * len(copies) + ["failed"]
