@@ -246,10 +246,10 @@ def test_existing_nonempty_directory_is_refused(tmp_path):
     ],
 )
 def test_message_definition_appends_each_dependency_once(type_name, dependencies):
-    """The ros2msg text is the .msg file, then per dependency 80 '=' and ``MSG: pkg/msg/Type``."""
+    """The ros2msg text is the .msg file, then per dependency 80 '=' and ``MSG: pkg/Type`` (as rosbag2 names it)."""
     text = message_definition(type_name)
     lines = text.splitlines()
-    assert [lines[i + 1] for i, line in enumerate(lines) if line == SEPARATOR] == [f"MSG: {d}" for d in dependencies]
+    assert [lines[i + 1] for i, line in enumerate(lines) if line == SEPARATOR] == [f"MSG: {d.replace('/msg/', '/')}" for d in dependencies]
     assert all(len(line) != 80 or line == SEPARATOR for line in lines if set(line) == {"="})
     package, _, name = type_name.split("/")
     assert text.startswith((Path(sys.prefix) / "share" / package / "msg" / f"{name}.msg").read_text())

@@ -1,8 +1,10 @@
 """``ros2msg`` message definitions, as rosbag2 stores them in MCAP Schema records.
 
 The text of a type is its ``.msg`` file, followed, for every type it depends on (depth first,
-each once), by a line of 80 ``=``, a line ``MSG: pkg/msg/Type`` and that type's ``.msg``
-file.  The files are read from the ``share/<pkg>/msg`` directories of the installed ROS
+each once), by a line of 80 ``=``, a line ``MSG: pkg/Type`` and that type's ``.msg`` file.
+The dependency is named ``pkg/Type``, as the fields of ``.msg`` files name it (``std_msgs/Header
+header``) and as rosbag2 writes it: strict ros2msg parsers (Foxglove's ``@foxglove/rosmsg``) match
+a field's type to a ``MSG:`` block by exactly that name.  The files are read from the ``share/<pkg>/msg`` directories of the installed ROS
 interface packages (the ament prefixes, the Python prefix, and the prefix the package's
 Python module lives under).
 """
@@ -61,6 +63,12 @@ def _interface_file(type_name: str, suffix: str) -> Path:
     raise SchemaNotFoundError(f"no installed {package}/msg/{name}{suffix} for {type_name!r}")
 
 
+def definition_name(type_name: str) -> str:
+    """Return ``pkg/Type``, the name a ``MSG:`` block and a field give ``pkg/msg/Type``."""
+    package, _, name = normalize_type(type_name).split("/")
+    return f"{package}/{name}"
+
+
 def dependencies(msg_text: str, package: str) -> list[str]:
     """Return the sorted ``pkg/msg/Type`` names of the non-primitive fields in ``msg_text``."""
     found = set()
@@ -85,7 +93,7 @@ def message_definition(type_name: str) -> str:
         for dep in dependencies(text, name.split("/")[0]):
             if dep not in seen:
                 seen.add(dep)
-                text += f"\n{SEPARATOR}\nMSG: {dep}\n" + expand(dep)
+                text += f"\n{SEPARATOR}\nMSG: {definition_name(dep)}\n" + expand(dep)
         return text
 
     return expand(normalize_type(type_name))
