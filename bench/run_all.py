@@ -33,7 +33,7 @@ sys.path.insert(0, HERE)
 from bench_core import cpu_model  # noqa: E402
 
 SCRIPTS = ("bench_core.py", "bench_opensim.py", "bench_mujoco.py", "bench_node.py", "bench_replay.py",
-           "bench_memory.py", "soak.py")
+           "bench_memory.py", "soak.py", "bench_batch.py")
 NOT_IDENTIFYING = ("steps", "repeats", "outputs")  # integers that describe a run, not name a figure
 
 
