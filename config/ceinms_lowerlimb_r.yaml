@@ -1,0 +1,38 @@
+# Muscle parameters imported by muscle_import_osim from test/data/ceinms/model/gait2392.osim (OpenSim model '3DGaitModel2392')
+# Units SI (N, m, rad, s; max_contraction_velocity in optimal fibre lengths per second).
+# Model credits: Delp S.L., Loan J.P., Hoy M.G., Zajac F.E., Topp E.L., Rosen J.M., Thelen D.G.,
+#   Anderson F.C., Seth A. Notes: 3D, 23 DOF gait model created by D.G. Thelen, Univ. of
+#   Wisconsin-Madison, and Ajay Seth, Frank C. Anderson, and Scott L. Delp, Stanford University.
+#   Lower extremity joint defintions based on Delp et al. (1990). Low back joint and anthropometry
+#   based on Anderson and Pandy (1999, 2001). Planar knee model of Yamaguchi and Zajac (1989). Seth
+#   replaced tibia translation constraints with a CustomJoint for the knee and removed the patella
+#   to eliminate all kinematic constraints; insertions of the quadrucepts are handled with moving
+#   points in the tibia frame as defined by Delp 1990. License: Creative Commons (CCBY 3.0). You are
+#   free to distribute, remix, tweak, and build upon this work, even commercially, as long as you
+#   credit us for the original creation. http://creativecommons.org/licenses/by/3.0/ More
+#   Information: http://simtk-confluence.stanford.edu:8080/display/OpenSim/Gait+2392+and+2354+Models
+# Model publications: Delp, S.L., Loan, J.P., Hoy, M.G., Zajac, F.E., Topp E.L., Rosen, J.M.: An
+#   interactive graphics-based model of the lower extremity to study orthopaedic surgical
+#   procedures, IEEE Transactions on Biomedical Engineering, vol. 37, pp. 757-767, 1990. Yamaguchi
+#   G.T., Zajac F.E.: A planar model of the knee joint to characterize the knee extensor mechanism."
+#   J . Biomecl7. vol. 21. pp. 1-10. 1989. Anderson F.C., Pandy M.G.: A dynamic optimization
+#   solution for vertical jumping in three dimensions. Computer Methods in Biomechanics and
+#   Biomedical Engineering 2:201-231, 1999. Anderson F.C., Pandy M.G.: Dynamic optimization of human
+#   walking. Journal of Biomechanical Engineering 123:381-390, 2001.
+# Import warnings (11):
+# - all 11 muscles: model 2b: rigid tendon for an elastic tendon in OpenSim
+muscle_node:
+  ros__parameters:
+    muscle_names: [tib_ant_r, soleus_r, med_gas_r, lat_gas_r, rect_fem_r, vas_med_r, vas_int_r, vas_lat_r, bifemlh_r, semimem_r, bifemsh_r]
+    muscles:
+      tib_ant_r: {model: 2b, curves: thelen2003, max_isometric_force: 905.0, optimal_fiber_length: 0.098, tendon_slack_length: 0.223, pennation_angle_at_optimal: 0.08726646, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      soleus_r: {model: 2b, curves: thelen2003, max_isometric_force: 3549.0, optimal_fiber_length: 0.05, tendon_slack_length: 0.25, pennation_angle_at_optimal: 0.43633231, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      med_gas_r: {model: 2b, curves: thelen2003, max_isometric_force: 1558.0, optimal_fiber_length: 0.06, tendon_slack_length: 0.39, pennation_angle_at_optimal: 0.29670597, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      lat_gas_r: {model: 2b, curves: thelen2003, max_isometric_force: 683.0, optimal_fiber_length: 0.064, tendon_slack_length: 0.38, pennation_angle_at_optimal: 0.13962634, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      rect_fem_r: {model: 2b, curves: thelen2003, max_isometric_force: 1169.0, optimal_fiber_length: 0.114, tendon_slack_length: 0.31, pennation_angle_at_optimal: 0.08726646, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      vas_med_r: {model: 2b, curves: thelen2003, max_isometric_force: 1294.0, optimal_fiber_length: 0.089, tendon_slack_length: 0.126, pennation_angle_at_optimal: 0.08726646, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      vas_int_r: {model: 2b, curves: thelen2003, max_isometric_force: 1365.0, optimal_fiber_length: 0.087, tendon_slack_length: 0.136, pennation_angle_at_optimal: 0.05235988, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      vas_lat_r: {model: 2b, curves: thelen2003, max_isometric_force: 1871.0, optimal_fiber_length: 0.084, tendon_slack_length: 0.157, pennation_angle_at_optimal: 0.08726646, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      bifemlh_r: {model: 2b, curves: thelen2003, max_isometric_force: 896.0, optimal_fiber_length: 0.109, tendon_slack_length: 0.326, pennation_angle_at_optimal: 0.0, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      semimem_r: {model: 2b, curves: thelen2003, max_isometric_force: 1288.0, optimal_fiber_length: 0.08, tendon_slack_length: 0.359, pennation_angle_at_optimal: 0.26179939, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}
+      bifemsh_r: {model: 2b, curves: thelen2003, max_isometric_force: 804.0, optimal_fiber_length: 0.173, tendon_slack_length: 0.089, pennation_angle_at_optimal: 0.40142573, max_contraction_velocity: 10.0, fmax_tendon_strain: 0.033, activation_time_constant: 0.01, deactivation_time_constant: 0.04, min_activation: 0.01, maximum_pennation_angle: 1.4706289056333368, fmax_muscle_strain: 0.6, kshape_active: 0.5, kshape_passive: 4.0, af: 0.3, flen: 1.8, fv_linear_extrap_threshold: 0.95}

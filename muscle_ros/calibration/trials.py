@@ -1,0 +1,99 @@
+"""Calibration trials: OpenSim IK, ID and EMG envelope files plus per-frame geometry, cut into windows.
+
+A trial directory holds `ik.sto` (coordinates, degrees or radians as its header says), `id.sto`
+(joint moments, N m, columns `<dof>_moment`) and `emgFilt.sto` (normalised EMG envelopes, one
+column per channel), sampled together. The geometry (L^MT and moment arms of the muscles about the
+DoFs at each IK frame) comes from `geometry.npz` in the trial directory (made by OpenSim,
+opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
+
+The ID torques are low-passed (4th-order Butterworth, zero phase, ID_CUTOFF_HZ), the EMG goes
+through the neural filter once per trial (activation.neural_filter: it does not depend on the
+calibrated parameters), and dL^MT/dt is the central difference of L^MT.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.signal import butter, filtfilt
+
+from . import activation, opensim_geometry
+from .storage import StorageError, check_rate, read_storage
+
+ID_CUTOFF_HZ = 6.0  # [Hz] low-pass of the inverse-dynamics torques (the goals' reference)
+MAX_DELAY = 0.2  # [s] of EMG kept before a window for the electromechanical delay
+
+
+def lowpass(x: np.ndarray, dt: float, cutoff: float = ID_CUTOFF_HZ) -> np.ndarray:
+    b, a = butter(4, cutoff * 2.0 * dt)
+    return filtfilt(b, a, x, axis=0)
+
+
+@dataclass
+class Trial:
+    name: str
+    dt: float  # [s]
+    time: np.ndarray  # [s]
+    excitation: np.ndarray  # muscles x frames: neural-filtered EMG per muscle (mean of its channels)
+    lmt: np.ndarray  # frames x muscles [m]
+    vmt: np.ndarray  # frames x muscles [m/s]
+    moment_arms: np.ndarray  # frames x muscles x dofs [m]
+    torque: np.ndarray  # frames x dofs [N m], ID low-passed
+
+
+@dataclass
+class Window:
+    """The frames [start, end) of a trial that one task evaluates (picklable, sent to workers once)."""
+
+    trial: str
+    start: float  # [s]
+    end: float  # [s]
+    dt: float
+    frames: np.ndarray  # indices into `excitation`'s samples
+    excitation: np.ndarray  # muscles x samples (this window and MAX_DELAY before it)
+    lmt: np.ndarray
+    vmt: np.ndarray
+    moment_arms: np.ndarray
+    torque: np.ndarray  # frames x dofs [N m]
+    variance: np.ndarray  # dofs: variance of the ID torque over the window [N^2 m^2]
+
+
+def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5) -> Trial:
+    """A trial directory; channels: {muscle: (EMG column, ...)}. StorageError on bad files."""
+    directory = Path(directory)
+    emg, inverse = read_storage(directory / "emgFilt.sto"), read_storage(directory / "id.sto")
+    cache = directory / "geometry.npz"
+    if model is not None:
+        geometry = opensim_geometry.cached(model, directory / "ik.sto", list(muscles), list(dofs), cache)
+    elif cache.exists():
+        with np.load(cache) as f:
+            if list(f["muscles"]) != list(muscles) or list(f["dofs"]) != list(dofs):
+                raise StorageError(f"{cache}: made for muscles {list(f['muscles'])} and DoFs {list(f['dofs'])}; give --model to recompute")
+            geometry = {k: f[k] for k in ("time", "lmt", "moment_arms")}
+    else:
+        raise StorageError(f"{directory}: no geometry.npz; give --model MODEL.osim to compute it with OpenSim")
+    time = geometry["time"]
+    dt = check_rate(time, str(directory / "ik.sto"))
+    for s in (emg, inverse):
+        if s.time.size != time.size or not np.allclose(s.time, time, atol=dt * 1e-3):
+            raise StorageError(f"{s.path}: its frames differ from ik.sto's ({s.time.size} vs {time.size} rows)")
+    e = np.clip(np.array([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in muscles]), 0.0, 1.0)
+    torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
+    lmt = geometry["lmt"]
+    return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
+                 geometry["moment_arms"], torque)
+
+
+def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:
+    """The frames of trial with start <= t < end (the whole trial by default)."""
+    t = trial.time - trial.time[0]
+    start = 0.0 if start is None else start
+    end = t[-1] + trial.dt if end is None else end
+    idx = np.flatnonzero((t >= start - 1e-9) & (t < end - 1e-9))
+    if idx.size < 10:
+        raise StorageError(f"{trial.name}: window {start:g}-{end:g} s has {idx.size} frames (the trial spans {t[-1]:.2f} s)")
+    first = max(int(idx[0]) - int(np.ceil(MAX_DELAY / trial.dt)), 0)
+    torque = trial.torque[idx]
+    return Window(trial.name, float(start), float(end), trial.dt, (idx - first).astype(float), trial.excitation[:, first:idx[-1] + 1],
+                  trial.lmt[idx], trial.vmt[idx], trial.moment_arms[idx], torque, torque.var(axis=0))
