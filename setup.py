@@ -43,6 +43,7 @@ setup(
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
             "muscle_batch = muscle_ros.batch:main",
+            "muscle_calibrate = muscle_ros.calibrate:main",
         ],
     },
 )

@@ -48,7 +48,7 @@ class Spec:
         return f"{self.kind}.{self.target}" if self.target else self.kind
 
 
-def default_specs(muscles, groups: dict, delay=(0.0, 0.15, 0.1)) -> list[Spec]:
+def default_specs(muscles, groups: dict, delay=(0.0, 0.25, 0.1)) -> list[Spec]:
     """CEINMS-RT's default calibration set (strength per group, shape, slack, fibre length, one delay)."""
     specs = [Spec("strength", g, 0.5, 1.5, 1.0) for g in groups]
     specs += [Spec("shape_factor", m, -2.999, -0.001, -0.5) for m in muscles]
@@ -103,8 +103,8 @@ class Problem:
     def simulate(self, population: np.ndarray, w: Window) -> dict:
         """Torques and fibre states of P candidates (rows of population) over a window, in one bank.
 
-        Returns torque (P x frames x dofs) [N m], force (P x frames x muscles) [N], and the
-        penalty terms (P,)."""
+        Returns torque (P x frames x dofs) [N m], force, fiber_length and tendon_length
+        (P x frames x muscles) [N, m], and the penalty terms (P,)."""
         population = np.atleast_2d(population)
         p_count, n = population.shape[0], len(self.muscles)
         values = [self.values(x) for x in population]
@@ -131,7 +131,8 @@ class Problem:
         slack = (ls[None] - tendon.reshape(frames, p_count, n)) / ls[None]
         penalty = (W_FIBRE * np.mean(np.maximum(0.0, np.abs(fibre_norm - 1.0) - FIBRE_RANGE) ** 2, axis=(0, 2))
                    + W_SLACK * np.mean(np.maximum(0.0, slack) ** 2, axis=(0, 2)))
-        return {"torque": torque, "force": force, "penalty": penalty}
+        return {"torque": torque, "force": force, "penalty": penalty, "fiber_length": fibre.reshape(frames, p_count, n).transpose(1, 0, 2),
+                "tendon_length": tendon.reshape(frames, p_count, n).transpose(1, 0, 2)}
 
     def window_objective(self, population: np.ndarray, w: Window) -> np.ndarray:
         """Each candidate's objective terms over one window: P x (dofs + 1) (torque terms, penalty)."""

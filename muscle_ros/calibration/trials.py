@@ -22,7 +22,7 @@ from . import activation, opensim_geometry
 from .storage import StorageError, check_rate, read_storage
 
 ID_CUTOFF_HZ = 6.0  # [Hz] low-pass of the inverse-dynamics torques (the goals' reference)
-MAX_DELAY = 0.2  # [s] of EMG kept before a window for the electromechanical delay
+MAX_DELAY = 0.3  # [s] of EMG kept before a window for the electromechanical delay
 
 
 def lowpass(x: np.ndarray, dt: float, cutoff: float = ID_CUTOFF_HZ) -> np.ndarray:

@@ -1,0 +1,228 @@
+"""muscle_calibrate: fit a subject's muscle parameters to inverse-dynamics torques (CEINMS's objective).
+
+    muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
+                     [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
+                     [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
+                     [--compare-subject subjectCalibrated.xml] [--workers N | --scheduler tcp://HOST:8786]
+                     --output CALIBRATED.yaml
+
+Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
+`geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
+frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py).
+The calibrated values, the objective and the optimisers are described in calibration/problem.py
+and calibration/optimise.py; every generation is evaluated as tasks on the TaskEngine.
+
+Writes CALIBRATED.yaml (a ROS params file muscle_node loads as it is: input_mode activation, the
+muscles with their calibrated max_isometric_force, tendon_slack_length, optimal_fiber_length),
+CALIBRATED.provenance.yaml (trials, windows, DoFs, objective, seed, versions, and the activation
+parameters the EMG stage needs: delay, C1, C2, shape factor per muscle), CALIBRATED.report.md
+(R^2 and RMSE per DoF on each calibration window and validation trial, before and after, and for
+--compare-subject) and CALIBRATED.torques.png. Exit status 0, or 2 on an error.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import platform
+import shlex
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .calibration import ceinms, trials
+from .calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
+from .calibration.problem import Problem, Spec, default_specs, fit_statistics
+from .calibration.storage import StorageError
+from .core import ParameterError
+from .distributed import TaskEngine, TaskError
+from .recording import params_yaml
+from .replay import ReplayError, read_parameters
+
+PROG = "muscle_calibrate"
+CEINMS_DELAY = 0.1  # [s] CEINMS-RT's EMD in its LowerLimbModel Calibration.xml
+
+
+class CalibrationError(Exception):
+    pass
+
+
+def parse_trial(text: str):
+    """DIR@A-B,C-D -> (Path, [(A, B), (C, D)]); no @: the whole trial."""
+    path, _, spans = text.partition("@")
+    windows = []
+    for span in filter(None, spans.split(",")):
+        a, sep, b = span.partition("-")
+        try:
+            windows.append((float(a), float(b)))
+        except ValueError:
+            raise CalibrationError(f"--trial {text!r}: window {span!r} is not START-END in seconds") from None
+        if not sep or windows[-1][1] <= windows[-1][0]:
+            raise CalibrationError(f"--trial {text!r}: window {span!r} must be START-END with END > START")
+    return Path(path), windows or [(None, None)]
+
+
+def subject_problem(path, problem: Problem) -> tuple[Problem, np.ndarray]:
+    """CEINMS-RT's calibrated subject as a fixed candidate: its F_o x strength, L_o, L_s, shape
+    factors and delay CEINMS_DELAY on the base model's other parameters."""
+    subject = ceinms.read_subject(path)
+    base = {}
+    for m in problem.muscles:
+        s = subject[m]
+        base[m] = {**problem.base[m], "max_isometric_force": s["max_isometric_force"] * s["strength"],
+                   "optimal_fiber_length": s["optimal_fiber_length"], "tendon_slack_length": s["tendon_slack_length"],
+                   "pennation_angle_at_optimal": s["pennation_angle_at_optimal"]}
+    specs = [Spec("shape_factor", m, subject[m]["shape_factor"], subject[m]["shape_factor"], subject[m]["shape_factor"])
+             for m in problem.muscles] + [Spec("delay", "", CEINMS_DELAY, CEINMS_DELAY, CEINMS_DELAY)]
+    fixed = Problem(base, problem.muscles, problem.dofs, problem.groups, specs)
+    return fixed, fixed.initial
+
+
+def statistics(problem: Problem, x: np.ndarray, w: trials.Window) -> dict:
+    sim = problem.simulate(x[None], w)
+    r2, rmse = fit_statistics(sim["torque"][0], w.torque)
+    return {"r2": r2.tolist(), "rmse": rmse.tolist(), "torque": sim["torque"][0]}
+
+
+def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k = min(w.frames.size, int(round(seconds / w.dt)))
+    t = w.start + np.arange(k) * w.dt
+    fig, axes = plt.subplots(len(dofs), 1, figsize=(9, 3 * len(dofs)), sharex=True)
+    for j, (ax, dof) in enumerate(zip(np.atleast_1d(axes), dofs)):
+        ax.plot(t, w.torque[:k, j], "k", lw=2, label="inverse dynamics (6 Hz)")
+        for label, torque in curves.items():
+            ax.plot(t, torque[:k, j], lw=1.2, label=label)
+        ax.set_ylabel(f"{dof} [N m]")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=8, loc="best")
+    np.atleast_1d(axes)[0].set_title(f"{w.trial}: joint torques (first {k * w.dt:g} s)")
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/calibrate.py.")
+    p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
+    p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial and windows [s]")
+    p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole)")
+    p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
+    p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
+    p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
+    p.add_argument("--generations", type=int, default=60)
+    p.add_argument("--popsize", type=int, default=16)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--compare-subject", type=Path, help="a CEINMS subject XML to report on the same trials")
+    p.add_argument("--workers", type=int, help="local worker processes on 127.0.0.1 (default: CPUs; 0: in this process)")
+    p.add_argument("--scheduler", help="a running Dask scheduler (tcp://HOST:8786 or a scheduler file)")
+    p.add_argument("--output", type=Path, required=True, help="calibrated params file (.yaml)")
+    return p
+
+
+def run(args) -> dict:
+    base = read_parameters(args.params_file)
+    muscles = [m for m in ceinms.CEINMS_MUSCLES if m in base.muscles]
+    if not muscles:
+        raise CalibrationError(f"{args.params_file}: none of the mapped muscles {', '.join(ceinms.CEINMS_MUSCLES)}")
+    groups = {g: tuple(m for m in ms if m in muscles) for g, ms in ceinms.STRENGTH_GROUPS.items()}
+    groups = {g: ms for g, ms in groups.items() if ms}
+    channels = ceinms.muscle_channels(muscles)
+    problem = Problem(base.muscles, muscles, args.dofs, groups, default_specs(muscles, groups))
+    loaded, windows, spans = {}, [], []
+    for text in args.trial:
+        path, wins = parse_trial(text)
+        loaded[path] = trials.load_trial(path, muscles, channels, args.dofs, args.model)
+        for a, b in wins:
+            windows.append(trials.window(loaded[path], a, b))
+            spans.append({"trial": str(path), "start_s": windows[-1].start, "end_s": windows[-1].end})
+    validation = [trials.window(trials.load_trial(p, muscles, channels, args.dofs, args.model)) for p in args.validate]
+    with TaskEngine(scheduler=args.scheduler, workers=args.workers, progress=False) as engine:
+        evaluator = PopulationEvaluator(engine, problem, windows, chunks=max(1, engine.worker_count() // len(windows)))
+        result = optimise(evaluator, args.optimiser, args.generations, args.popsize, args.seed)
+        workers = engine.worker_count()
+    candidates = {"uncalibrated": (problem, problem.initial), "calibrated": (problem, result.x)}
+    if args.compare_subject:
+        candidates["CEINMS-RT subject"] = subject_problem(args.compare_subject, problem)
+    table = []
+    for kind, group in (("calibration", windows), ("validation", validation)):
+        for w in group:
+            for label, (pr, x) in candidates.items():
+                s = statistics(pr, x, w)
+                table.append({"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
+                              "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w})
+    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers}
+
+
+def write_outputs(args, out: dict, argv) -> None:
+    problem, result, base = out["problem"], out["result"], out["base"]
+    calibrated = problem.muscle_parameters(result.x)
+    values = problem.values(result.x)
+    muscles = {m: calibrated.get(m, base.muscles[m]) for m in base.muscles}
+    command = " ".join(shlex.quote(a) for a in [PROG, *argv])
+    import cma
+    import distributed
+    import scipy
+
+    provenance = {
+        "command": command, "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "base_parameters": str(args.params_file), "windows": out["windows"], "validation": [str(p) for p in args.validate],
+        "dofs": list(problem.dofs), "objective": float(result.objective), "optimiser": result.optimiser, "seed": args.seed,
+        "generations": result.generations, "evaluations": result.evaluations, "seconds": round(result.seconds, 2),
+        "workers": out["workers"],
+        "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
+                     "cma": cma.__version__, "distributed": distributed.__version__},
+        "activation": {"delay_s": values["delay"], "C1": -0.5, "C2": -0.5,
+                       "shape_factor": {m: float(values["shape_factor"][i]) for i, m in enumerate(problem.muscles)}},
+        "calibrated": {s.name: float(v) for s, v in zip(problem.specs, result.x)},
+    }
+    header = (f"# Calibrated by {PROG} (muscle_ros) on {provenance['date']}: {command}\n"
+              f"# Objective {result.objective:.6g} after {result.evaluations} evaluations ({result.optimiser}, seed {args.seed}); "
+              f"activation delay {values['delay']:.4g} s and shape factors in {args.output.stem}.provenance.yaml\n")
+    settings = {"rate_hz": base.settings["rate_hz"], "input_mode": "activation", "muscle_names": list(muscles), "muscles": muscles}
+    args.output.write_text(header + params_yaml(base.node_name, settings))
+    stem = args.output.with_suffix("")
+    Path(f"{stem}.provenance.yaml").write_text(yaml.safe_dump(provenance, sort_keys=False))
+    lines = [f"# Calibration report: {args.output.name}", "", f"Command: `{command}`", "",
+             f"{result.optimiser}, seed {args.seed}: objective {result.objective:.4g} after {result.evaluations} evaluations "
+             f"in {result.generations} generations, {result.seconds:.1f} s on {out['workers']} worker(s) "
+             f"({result.evaluations / result.seconds:.1f} evaluations/s)", "",
+             "| set | trial | window | parameters | " + " | ".join(f"R² {d} | RMSE {d} [N m]" for d in problem.dofs) + " |",
+             "|---|---|---|---|" + "---:|---:|" * len(problem.dofs)]
+    for row in out["table"]:
+        cells = " | ".join(f"{r:.3f} | {e:.2f}" for r, e in zip(row["r2"], row["rmse"]))
+        lines.append(f"| {row['set']} | {row['trial']} | {row['window']} | {row['parameters']} | {cells} |")
+    Path(f"{stem}.report.md").write_text("\n".join(lines) + "\n")
+    shown = [r for r in out["table"] if r["set"] == "validation"] or out["table"]
+    w = shown[0]["w"]
+    plot(Path(f"{stem}.torques.png"), w, {r["parameters"]: r["torque"] for r in shown if r["w"] is w}, problem.dofs)
+    print("\n".join(lines))
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(argv)
+    try:
+        if args.generations < 1 or args.popsize < 2:
+            raise CalibrationError("--generations must be >= 1 and --popsize >= 2")
+        started = time.perf_counter()
+        out = run(args)
+        write_outputs(args, out, argv)
+        print(f"{PROG}: wrote {args.output} (+ .provenance.yaml, .report.md, .torques.png) in {time.perf_counter() - started:.1f} s")
+        return 0
+    except (CalibrationError, StorageError, ReplayError, ParameterError, TaskError, ValueError, OSError) as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

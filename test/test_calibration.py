@@ -1,0 +1,179 @@
+"""Calibration (muscle_ros/calibration, muscle_calibrate) on CEINMS-RT's LowerLimbModel trials
+(test/data/ceinms, Apache-2.0, see its PROVENANCE.md)."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from dask_harness import LocalDaskCluster
+from muscle_ros import calibrate
+from muscle_ros.calibration import activation, ceinms, trials
+from muscle_ros.calibration.optimise import PopulationEvaluator, optimise
+from muscle_ros.calibration.problem import Problem, default_specs
+from muscle_ros.calibration.storage import StorageError, read_storage
+from muscle_ros.distributed import TaskEngine
+from muscle_ros.replay import load_parameters, read_parameters
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).parent / "data" / "ceinms"
+WALK36, WALK45 = DATA / "data" / "walk36", DATA / "data" / "walk45"
+PARAMS = ROOT / "config" / "ceinms_lowerlimb_r.yaml"
+
+
+@pytest.fixture(scope="module")
+def problem():
+    base = read_parameters(PARAMS).muscles
+    return Problem(base, ceinms.CEINMS_MUSCLES, ceinms.DOFS, ceinms.STRENGTH_GROUPS,
+                   default_specs(ceinms.CEINMS_MUSCLES, ceinms.STRENGTH_GROUPS))
+
+
+@pytest.fixture(scope="module")
+def walk36():
+    return trials.load_trial(WALK36, ceinms.CEINMS_MUSCLES, ceinms.muscle_channels(), ceinms.DOFS)
+
+
+def test_storage_reader_and_its_errors(tmp_path):
+    ik = read_storage(WALK36 / "ik.sto")
+    assert ik.in_degrees and ik.time.size == 6097 and ik.time[1] == pytest.approx(0.01)
+    assert ik.angles("knee_angle_r")[0] == pytest.approx(math.radians(-9.03192846))  # the file's first row, degrees
+    with pytest.raises(StorageError, match="no column 'knee_angle_l'"):
+        ik.column("knee_angle_l")
+    bad = tmp_path / "bad.sto"
+    bad.write_text("header\ntime\ta\n0\t1\n")
+    with pytest.raises(StorageError, match="no 'endheader'"):
+        read_storage(bad)
+
+
+def test_neural_filter_is_ceinms_recursion():
+    """u_k = alpha e_k - beta1 u_(k-1) - beta2 u_(k-2) (CEINMS), written out as a loop here."""
+    rng = np.random.default_rng(0)
+    e = rng.uniform(0, 1, 300)
+    c1, c2 = -0.6, -0.3
+    b1, b2 = c1 + c2, c1 * c2
+    alpha = 1 + b1 + b2
+    u = np.empty_like(e)
+    prev1 = prev2 = e[0]  # at rest at the first value
+    for k, x in enumerate(e):
+        u[k] = alpha * x - b1 * prev1 - b2 * prev2
+        prev2, prev1 = prev1, u[k]
+    np.testing.assert_allclose(activation.neural_filter(e, c1, c2), u, rtol=1e-12, atol=1e-14)
+    assert activation.neural_filter(np.full(50, 0.3))[-1] == pytest.approx(0.3)  # unit gain
+
+
+def test_shape_factor_and_delay_closed_forms():
+    assert activation.shape(np.array(0.5), -3.0) == pytest.approx(math.expm1(-1.5) / math.expm1(-3.0))
+    np.testing.assert_array_equal(activation.shape(np.array([0.2, 0.7]), 0.0), [0.2, 0.7])  # A -> 0: linear
+    u = np.arange(20.0)[None, :] * np.array([[1.0], [2.0]])  # 2 muscles x 20 samples
+    out = activation.delayed(u, np.arange(10.0, 15.0), np.array([0.03, 0.015]), 0.01)
+    np.testing.assert_allclose(out[0, 0], np.arange(7.0, 12.0))  # 3 samples back
+    np.testing.assert_allclose(out[1, 1], 2 * np.arange(8.5, 13.5))  # 1.5 samples back, interpolated
+
+
+def test_population_in_one_bank_equals_each_candidate_alone(problem, walk36):
+    w = trials.window(walk36, 20, 21)
+    rng = np.random.default_rng(3)
+    population = problem.lower + rng.uniform(size=(5, len(problem.specs))) * (problem.upper - problem.lower)
+    together = problem.window_objective(population, w)
+    alone = np.vstack([problem.window_objective(x[None], w) for x in population])
+    np.testing.assert_allclose(together, alone, rtol=1e-12)
+    assert np.ptp(together[:, 0]) > 0  # the candidates differ
+
+
+def test_torque_is_linear_in_strength_and_objective_is_ceinms(problem, walk36):
+    """Rigid tendon, activation given: F^T = F_o (a f_L f_V + f_PE) cos(alpha) is linear in F_o."""
+    w = trials.window(walk36, 30, 31)
+    half = problem.initial.copy()
+    for i, s in enumerate(problem.specs):
+        if s.kind == "strength":
+            half[i] = 0.5
+    sim = problem.simulate(problem.initial[None], w)
+    full = sim["torque"][0]
+    np.testing.assert_allclose(problem.simulate(half[None], w)["torque"][0], 0.5 * full, rtol=1e-9, atol=1e-9)
+    # CEINMS's torque term: sum of squared errors over the ID torque's variance, per frame
+    terms = problem.window_objective(problem.initial[None], w)[0]
+    expected = np.sum((full - w.torque) ** 2, axis=0) / (w.frames.size * np.var(w.torque, axis=0))
+    np.testing.assert_allclose(terms[:2], expected, rtol=1e-12)
+    lo = np.array([problem.base[m]["optimal_fiber_length"] for m in problem.muscles])
+    ls = np.array([problem.base[m]["tendon_slack_length"] for m in problem.muscles])
+    fibre = np.mean(np.maximum(0, np.abs(sim["fiber_length"][0] / lo - 1) - 0.5) ** 2)
+    slack = np.mean(np.maximum(0, (ls - sim["tendon_length"][0]) / ls) ** 2)
+    assert terms[2] == pytest.approx(10 * fibre + 10 * slack, rel=1e-12) and 0 < terms[2] < 0.1
+
+
+def test_geometry_cache_matches_opensim(tmp_path):
+    """The shipped geometry.npz against OpenSim 4.6 recomputed for the first frames."""
+    pytest.importorskip("opensim")
+    from muscle_ros.calibration import opensim_geometry
+
+    lines = (WALK36 / "ik.sto").read_text().splitlines()
+    end = lines.index("endheader")
+    short = tmp_path / "ik.sto"
+    short.write_text("\n".join(lines[: end + 2] + lines[end + 2: end + 2 + 300: 30]) + "\n")
+    got = opensim_geometry.compute(DATA / "model" / "gait2392.osim", short, list(ceinms.CEINMS_MUSCLES), list(ceinms.DOFS))
+    with np.load(WALK36 / "geometry.npz") as f:
+        np.testing.assert_allclose(got["lmt"], f["lmt"][:300:30], rtol=1e-12)
+        np.testing.assert_allclose(got["moment_arms"], f["moment_arms"][:300:30], rtol=1e-9, atol=1e-12)
+    soleus, ankle = ceinms.CEINMS_MUSCLES.index("soleus_r"), 0
+    assert np.all(got["moment_arms"][:, soleus, ankle] < -0.02)  # a plantarflexor: negative about ankle_angle_r
+
+
+def _optimise(engine, problem, windows, progress=False):
+    return optimise(PopulationEvaluator(engine, problem, windows, chunks=2), "cma", 3, 6, seed=5, progress=progress)
+
+
+def test_seeded_calibration_equal_on_a_cluster_with_a_killed_worker(problem, walk36, tmp_path):
+    windows = [trials.window(walk36, 12, 12.5), trials.window(walk36, 40, 40.5)]
+    with TaskEngine(workers=0, progress=False) as engine:
+        reference = _optimise(engine, problem, windows)
+    cluster = LocalDaskCluster(tmp_path, workers=2)
+    killed = []
+
+    def kill_after_first_generation(done, total):
+        if done == 1 and not killed:
+            cluster.kill_worker(0)
+            killed.append(done)
+
+    try:
+        with TaskEngine(scheduler=cluster.scheduler_file, progress=False) as engine:
+            result = _optimise(engine, problem, windows, progress=kill_after_first_generation)
+            assert killed and engine.worker_count() == 1
+    finally:
+        cluster.close()
+    assert result.objective == reference.objective and result.evaluations == reference.evaluations == 18
+    np.testing.assert_array_equal(result.x, reference.x)
+    assert reference.history[-1][1] <= reference.history[0][1]
+
+
+def test_differential_evolution_runs_seeded(problem, walk36):
+    windows = [trials.window(walk36, 12, 12.5)]
+    with TaskEngine(workers=0, progress=False) as engine:
+        a = optimise(PopulationEvaluator(engine, problem, windows), "de", 2, 6, seed=2, progress=False)
+        b = optimise(PopulationEvaluator(engine, problem, windows), "de", 2, 6, seed=2, progress=False)
+    assert a.objective == b.objective and a.evaluations == b.evaluations > 0
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_muscle_calibrate_writes_a_loadable_parameter_file(tmp_path, capsys):
+    out = tmp_path / "calibrated.yaml"
+    status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@20-21", "--validate", str(WALK45),
+                             "--generations", "2", "--popsize", "4", "--workers", "0",
+                             "--compare-subject", str(DATA / "data" / "subjectCalibrated.xml"), "--output", str(out)])
+    assert status == 0, capsys.readouterr().err
+    params = load_parameters(out.read_text(), str(out))  # what muscle_node's parameter rules accept
+    base = read_parameters(PARAMS)
+    assert params.settings["input_mode"] == "activation" and list(params.muscles) == list(base.muscles)
+    provenance = yaml.safe_load((tmp_path / "calibrated.provenance.yaml").read_text())
+    assert provenance["seed"] == 1 and provenance["windows"] == [{"trial": str(WALK36), "start_s": 20.0, "end_s": 21.0}]
+    strength = provenance["calibrated"]["strength.soleus"]
+    assert params.muscles["soleus_r"]["max_isometric_force"] == pytest.approx(strength * base.muscles["soleus_r"]["max_isometric_force"])
+    assert set(provenance["activation"]["shape_factor"]) == set(ceinms.CEINMS_MUSCLES)
+    report = (tmp_path / "calibrated.report.md").read_text()
+    assert "| validation | walk45 | 0-59.04 s | calibrated |" in report and "CEINMS-RT subject" in report
+    assert (tmp_path / "calibrated.torques.png").stat().st_size > 10_000
+
+
+def test_muscle_calibrate_rejects_a_bad_window(tmp_path, capsys):
+    status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@5-3", "--output", str(tmp_path / "c.yaml")])
+    assert status == 2 and "must be START-END with END > START" in capsys.readouterr().err
