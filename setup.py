@@ -24,6 +24,7 @@ setup(
     install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml",
                       "distributed",  # muscle_batch / muscle_calibrate task engine (Dask)
                       "cma",  # muscle_calibrate: CMA-ES
+                      "scipy",  # muscle_calibrate: filters, differential evolution
                       *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",

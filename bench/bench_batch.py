@@ -12,7 +12,9 @@ processes, after a warm-up map (numba's cache loaded on every worker):
 2. batch: muscle_batch's run_batch of every bag with the params file (fixed-rate replays, no
    output written): tasks/s, and the speed-up of 2 workers over 1 (the issue's goal: >= 1.7x for
    100 bags). The in-process (no Dask) run of the same jobs is the floor the engine is measured
-   against: its tasks/s is what one core does with no engine at all.
+   against: its tasks/s is what one core does with no engine at all. Each replay's CPU time over
+   its wall time ("CPU share") shows how much of a core a worker actually got: on a shared
+   machine, 2 workers only go twice as fast when they get two whole cores.
 
 The machine is shared and has 2 cores, so these are ratios within one run; nothing asserted.
 --quick: 20 bags (a smoke run).
@@ -79,7 +81,8 @@ def main(argv=None) -> int:
             if failed:
                 raise SystemExit(f"batch rows failed: {failed[0]['error']}")
             results[workers] = {"workers": workers, "seconds": seconds, "tasks_per_s": n_bags / seconds,
-                                "overhead_per_task_ms": 1e3 * per_noop, "replay_s_per_task": sum(r["replay_seconds"] for r in rows) / n_bags}
+                                "overhead_per_task_ms": 1e3 * per_noop, "replay_s_per_task": sum(r["replay_seconds"] for r in rows) / n_bags,
+                                "cpu_s_per_task": sum(r["replay_cpu_seconds"] for r in rows) / n_bags}
     finally:
         shutil.rmtree(work)
     command = "python " + " ".join(shlex.quote(a) for a in [os.path.relpath(__file__), *(sys.argv[1:] if argv is None else argv)])
@@ -87,10 +90,12 @@ def main(argv=None) -> int:
     print(f"CPU: {cpu_model()}  |  {os.cpu_count()} cores  |  load average {os.getloadavg()[0]:.2f} (shared machine)")
     print(f"Reproduce (from the repository root): `{command}`\n")
     print(f"{n_bags} bags of {args.seconds:g} s, {args.muscles} model-3b muscles at 1 kHz (fixed-rate replay, no output written)\n")
-    print("| engine | batch [s] | tasks/s | no-op task [ms] | replay per task [s] |\n|---|---:|---:|---:|---:|")
+    print("| engine | batch [s] | tasks/s | no-op task [ms] | replay per task, wall [s] | CPU [s] | CPU share |\n"
+          "|---|---:|---:|---:|---:|---:|---:|")
     for workers, r in results.items():
         label = "in process (floor)" if workers == 0 else f"LocalCluster, {workers} worker{'s' * (workers > 1)}"
-        print(f"| {label} | {r['seconds']:.2f} | {r['tasks_per_s']:.2f} | {r['overhead_per_task_ms']:.3f} | {r['replay_s_per_task']:.3f} |")
+        print(f"| {label} | {r['seconds']:.2f} | {r['tasks_per_s']:.2f} | {r['overhead_per_task_ms']:.3f} | {r['replay_s_per_task']:.3f} | "
+              f"{r['cpu_s_per_task']:.3f} | {r['cpu_s_per_task'] / r['replay_s_per_task']:.0%} |")
     print(f"\n2 workers over 1: {speedup:.2f}x (goal >= {GOAL:g}x for 100 bags: {'met' if speedup >= GOAL else 'missed'}); "
           f"1 worker over in process: {results[0]['seconds'] / results[1]['seconds']:.2f}x")
     if args.json:

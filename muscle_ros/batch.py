@@ -17,7 +17,7 @@ variant:
 
 One row per bag and variant goes to PREFIX.csv and PREFIX.parquet (default PREFIX `muscle_batch`):
 bag, variant, status (ok / failed), error (the reason of a failed row), verify (OK / FAILED /
-empty), verify_detail, ticks, mode, bag_seconds, replay_seconds, muscles, peak_force_N and
+empty), verify_detail, ticks, mode, bag_seconds, replay_seconds (wall), replay_cpu_seconds, muscles, peak_force_N and
 mean_force_N (over muscles and ticks), then per muscle (lists in Parquet, `;`-joined in CSV):
 muscle_names, peak_forces_N, mean_forces_N. A bag that cannot be read, a parameter that is
 invalid, or any other error in one replay is a failed row with its reason, never a failed batch.
@@ -45,7 +45,7 @@ from .replay import Parameters, ReplayError, open_source, read_parameters, repla
 
 PROG = "muscle_batch"
 SCALAR_COLUMNS = ("bag", "variant", "status", "error", "verify", "verify_detail", "ticks", "mode", "bag_seconds",
-                  "replay_seconds", "muscles", "peak_force_N", "mean_force_N")
+                  "replay_seconds", "replay_cpu_seconds", "muscles", "peak_force_N", "mean_force_N")
 LIST_COLUMNS = ("muscle_names", "peak_forces_N", "mean_forces_N")
 
 
@@ -127,6 +127,7 @@ def replay_job(job, variants, verify: bool, tolerance: float, rate):
     bag, k = job
     variant = variants[k]
     row = empty_row(bag, variant.name)
+    cpu = time.process_time()
     try:
         source = open_source(bag, variant.base)
         try:
@@ -143,7 +144,7 @@ def replay_job(job, variants, verify: bool, tolerance: float, rate):
         row["error"] = f"{type(e).__name__}: {e}"
         return row
     row.update(status="ok", ticks=result.ticks, mode=result.how, bag_seconds=result.bag_seconds, replay_seconds=result.elapsed,
-               muscles=len(result.names), muscle_names=result.names)
+               replay_cpu_seconds=time.process_time() - cpu, muscles=len(result.names), muscle_names=result.names)
     if stats.ticks:
         mean = stats.total / stats.ticks
         row.update(peak_force_N=float(stats.peak.max()), mean_force_N=float(mean.mean()),
@@ -168,7 +169,8 @@ def write_parquet(rows, path: Path) -> None:
 
     schema = pa.schema([("bag", pa.string()), ("variant", pa.string()), ("status", pa.string()), ("error", pa.string()),
                         ("verify", pa.string()), ("verify_detail", pa.string()), ("ticks", pa.int64()), ("mode", pa.string()),
-                        ("bag_seconds", pa.float64()), ("replay_seconds", pa.float64()), ("muscles", pa.int64()),
+                        ("bag_seconds", pa.float64()), ("replay_seconds", pa.float64()), ("replay_cpu_seconds", pa.float64()),
+                        ("muscles", pa.int64()),
                         ("peak_force_N", pa.float64()), ("mean_force_N", pa.float64()), ("muscle_names", pa.list_(pa.string())),
                         ("peak_forces_N", pa.list_(pa.float64())), ("mean_forces_N", pa.list_(pa.float64()))])
     pq.write_table(pa.Table.from_pylist(rows, schema=schema), path)

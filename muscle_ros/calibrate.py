@@ -17,7 +17,7 @@ muscles with their calibrated max_isometric_force, tendon_slack_length, optimal_
 CALIBRATED.provenance.yaml (trials, windows, DoFs, objective, seed, versions, and the activation
 parameters the EMG stage needs: delay, C1, C2, shape factor per muscle), CALIBRATED.report.md
 (R^2 and RMSE per DoF on each calibration window and validation trial, before and after, and for
---compare-subject) and CALIBRATED.torques.png. Exit status 0, or 2 on an error.
+--compare-subject) and CALIBRATED.torques.png (with matplotlib). Exit status 0, or 2 on an error.
 """
 from __future__ import annotations
 
@@ -202,7 +202,10 @@ def write_outputs(args, out: dict, argv) -> None:
     Path(f"{stem}.report.md").write_text("\n".join(lines) + "\n")
     shown = [r for r in out["table"] if r["set"] == "validation"] or out["table"]
     w = shown[0]["w"]
-    plot(Path(f"{stem}.torques.png"), w, {r["parameters"]: r["torque"] for r in shown if r["w"] is w}, problem.dofs)
+    try:
+        plot(Path(f"{stem}.torques.png"), w, {r["parameters"]: r["torque"] for r in shown if r["w"] is w}, problem.dofs)
+    except ImportError:
+        print(f"{PROG}: warning: no torque plot (needs matplotlib: pip install 'muscle_ros[plot]')", file=sys.stderr)
     print("\n".join(lines))
 
 

@@ -12,7 +12,7 @@ from muscle_ros.distributed import TaskEngine
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
 BAGS = sorted(p for p in GOLDEN.iterdir() if p.is_dir())
-TIMING = ("replay_seconds",)
+TIMING = ("replay_seconds", "replay_cpu_seconds")
 
 
 @pytest.fixture

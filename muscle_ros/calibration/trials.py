@@ -6,7 +6,8 @@ column per channel), sampled together. The geometry (L^MT and moment arms of the
 DoFs at each IK frame) comes from `geometry.npz` in the trial directory (made by OpenSim,
 opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
 
-The ID torques are low-passed (4th-order Butterworth, zero phase, ID_CUTOFF_HZ), the EMG goes
+The ID torques, L^MT and moment arms are low-passed alike (4th-order Butterworth, zero phase,
+ID_CUTOFF_HZ: kinematics and kinetics filtered at the same cut-off), the EMG goes
 through the neural filter once per trial (activation.neural_filter: it does not depend on the
 calibrated parameters), and dL^MT/dt is the central difference of L^MT.
 """
@@ -80,9 +81,9 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
             raise StorageError(f"{s.path}: its frames differ from ik.sto's ({s.time.size} vs {time.size} rows)")
     e = np.clip(np.array([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in muscles]), 0.0, 1.0)
     torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
-    lmt = geometry["lmt"]
+    lmt = lowpass(geometry["lmt"], dt)  # the kinematics filtered as the kinetics are
     return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
-                 geometry["moment_arms"], torque)
+                 lowpass(geometry["moment_arms"], dt), torque)
 
 
 def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:
