@@ -177,3 +177,25 @@ def test_muscle_calibrate_writes_a_loadable_parameter_file(tmp_path, capsys):
 def test_muscle_calibrate_rejects_a_bad_window(tmp_path, capsys):
     status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@5-3", "--output", str(tmp_path / "c.yaml")])
     assert status == 2 and "must be START-END with END > START" in capsys.readouterr().err
+
+
+def test_geometry_cache_is_reused_and_remade_when_its_inputs_change(tmp_path, monkeypatch):
+    from muscle_ros.calibration import opensim_geometry
+
+    ik = tmp_path / "ik.sto"
+    ik.write_text((WALK36 / "ik.sto").read_text())
+    calls = []
+
+    def fake(osim, ik_path, muscles, dofs):
+        calls.append(ik_path)
+        return {"time": np.arange(3.0), "lmt": np.full((3, len(muscles)), float(len(calls))), "moment_arms": np.zeros((3, len(muscles), len(dofs)))}
+
+    monkeypatch.setattr(opensim_geometry, "compute", fake)
+    osim, cache, names = DATA / "model" / "gait2392.osim", tmp_path / "geometry.npz", list(ceinms.CEINMS_MUSCLES)
+    first = opensim_geometry.cached(osim, ik, names, list(ceinms.DOFS), cache)
+    again = opensim_geometry.cached(osim, ik, names, list(ceinms.DOFS), cache)
+    assert len(calls) == 1 and np.array_equal(first["lmt"], again["lmt"])  # read back, not recomputed
+    ik.write_text(ik.read_text().replace("0.01000000", "0.01000001", 1))  # another IK file
+    assert opensim_geometry.cached(osim, ik, names, list(ceinms.DOFS), cache)["lmt"][0, 0] == 2.0 and len(calls) == 2
+    opensim_geometry.cached(osim, ik, names, ["knee_angle_r"], cache)  # other DoFs
+    assert len(calls) == 3
