@@ -203,6 +203,13 @@ class Engine:
         a = self.drive if self.bank.input_mode == "activation" else None
         return self.bank.reset(self.lmt, self.vmt, a)
 
+    def restart(self) -> BankOutputs:
+        """Start ticking anew after a pause (a managed node's activation): reset() at the current
+        inputs, and the next tick steps the nominal period, not the time since the last tick."""
+        self.last_tick_ns = None
+        self._first_length = False  # the reset covers the lengths received so far
+        return self.reset()
+
     # ---- parameters -----------------------------------------------------------------------
     def set_parameters(self, changes: dict) -> None:
         """{muscle: {parameter: value}}, applied atomically (ParameterError changes nothing)."""

@@ -6,6 +6,7 @@ the Engine (engine.py), which holds the inputs and steps the muscle models.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import signal
 import sys
 import time
@@ -73,12 +74,20 @@ class TimingStats:
         return summary
 
 
-class MuscleNode(Node):
-    """Subscribes excitation (or activation) and musculotendon_state, publishes tendon_force,
-    muscle_state (and detail topics) every tick; see the README for the full interface."""
+class MuscleNodeBehaviour:
+    """What muscle_node does, shared by the plain node (MuscleNode) and the managed one
+    (managed_node.ManagedMuscleNode): subscribes excitation (or activation) and
+    musculotendon_state, publishes tendon_force, muscle_state (and detail topics) every tick; see
+    the README for the full interface. Mixed into an rclpy Node (or LifecycleNode)."""
 
-    def __init__(self, **kwargs):
-        super().__init__("muscle_node", **kwargs)
+    _timer = None  # the tick timer while ticking, else None
+    engine = recorder = None  # until configured
+
+    def _configure(self):
+        """Declare and validate the parameters, build the engine, create the topics, services and
+        diagnostics, start recording if record.path is set: everything but the ticks
+        (ParameterError with the reason for bad parameters). _teardown() undoes it."""
+        self._own_parameters = set(self.list_parameters([], 0).names)
         self.settings = {name: self._declare(name, default, read_only, doc) for name, (default, read_only, doc) in NODE_PARAMETERS.items()}
         names = self.declare_parameter(
             "muscle_names", [""], ParameterDescriptor(read_only=True, description="the muscles, in the order of every output")
@@ -96,12 +105,12 @@ class MuscleNode(Node):
         drive_topic = self.settings["input_mode"]  # 'excitation' or 'activation'
         self.sub_drive = self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
         self.sub_lengths = self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
-        self.pub_force = self.create_publisher(JointState, "tendon_force", OUTPUT_QOS)
-        self.pub_state = self.create_publisher(JointState, "muscle_state", OUTPUT_QOS)
-        self.pub_details = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in DETAIL_TOPICS]
+        self.pub_force = self._create_output_publisher("tendon_force")
+        self.pub_state = self._create_output_publisher("muscle_state")
+        self.pub_details = [self._create_output_publisher(t) for t in DETAIL_TOPICS]
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
-        self.create_service(Trigger, "~/reset", self._on_reset)
-        self.create_service(SetBool, "~/record", self._on_record)
+        self._own_services = [self.create_service(Trigger, "~/reset", self._on_reset),
+                              self.create_service(SetBool, "~/record", self._on_record)]
         self.recorder = None
         self._record_error = ""
         if self.settings["record.path"]:
@@ -111,11 +120,50 @@ class MuscleNode(Node):
         self._last_tick_wall = None
         self._flags_period = np.zeros(len(names), np.uint8)
         self._counts_reported = {}
-        self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
-        self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
+        self._diagnostics_timer = self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
         self.get_logger().info(
             f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and 'musculotendon_state'"
         )
+
+    def _create_output_publisher(self, topic):
+        return self.create_publisher(JointState, topic, OUTPUT_QOS)
+
+    def _destroy_output_publisher(self, publisher):
+        self.destroy_publisher(publisher)
+
+    def _teardown(self):
+        """Undo _configure() (also a partial one, after a ParameterError): stop ticking, close the
+        recording, destroy the topics, services and timers, forget the parameters declared."""
+        self._stop_ticking()
+        self._stop_recording()
+        for name in ("sub_drive", "sub_lengths"):
+            if getattr(self, name, None) is not None:
+                self.destroy_subscription(getattr(self, name))
+        for pub in (getattr(self, "pub_force", None), getattr(self, "pub_state", None), *getattr(self, "pub_details", ())):
+            if pub is not None:
+                self._destroy_output_publisher(pub)
+        if getattr(self, "pub_diag", None) is not None:
+            self.destroy_publisher(self.pub_diag)
+        for srv in getattr(self, "_own_services", ()):
+            self.destroy_service(srv)
+        if getattr(self, "_diagnostics_timer", None) is not None:
+            self.destroy_timer(self._diagnostics_timer)
+        with contextlib.suppress(ValueError):  # not added when the parameters failed first
+            self.remove_on_set_parameters_callback(self._on_set_parameters)
+        for name in set(self.list_parameters([], 0).names) - self._own_parameters:
+            self._descriptors[name].read_only = False  # rclpy undeclares only writable parameters
+            self.undeclare_parameter(name)
+        for name in ("sub_drive", "sub_lengths", "pub_force", "pub_state", "pub_diag", "_diagnostics_timer", "recorder", "engine"):
+            setattr(self, name, None)
+        self.pub_details, self._own_services = [], []
+
+    def _start_ticking(self):
+        self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
+
+    def _stop_ticking(self):
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
 
     # ---- parameters -----------------------------------------------------------------------
     def _declare(self, name, default, read_only, doc):
@@ -155,9 +203,9 @@ class MuscleNode(Node):
             return SetParametersResult(successful=False, reason=str(e))
         if self.recorder is not None:
             self.recorder.record_control({"event": "set_parameters", "parameters": values}, self._now_ns())
-        if "rate_hz" in applied and applied["rate_hz"] != previous["rate_hz"]:
-            self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / applied["rate_hz"], self._on_tick)
+        if "rate_hz" in applied and applied["rate_hz"] != previous["rate_hz"] and self._timer is not None:
+            self._stop_ticking()
+            self._start_ticking()
         if "record.path" in applied and applied["record.path"] != previous["record.path"]:
             self._stop_recording()
             if applied["record.path"]:
@@ -194,6 +242,8 @@ class MuscleNode(Node):
 
     # ---- ticks ----------------------------------------------------------------------------
     def _on_tick(self):
+        if self._timer is None:  # an event queued before the timer was destroyed (deactivate)
+            return
         wall = time.perf_counter()
         now = self._now_ns()
         period = 1.0 / self.settings["rate_hz"]
@@ -293,7 +343,8 @@ class MuscleNode(Node):
         t = self.timing.take()
         t["rate_hz"] = self.settings["rate_hz"]
         level = DiagnosticStatus.WARN if t["overruns"] else DiagnosticStatus.OK
-        return self._status("timing", level, f"{t['overruns']} overruns in the last period" if t["overruns"] else "on time", t)
+        message = f"{t['overruns']} overruns in the last period" if t["overruns"] else "on time"
+        return self._status("timing", level, message if self._timer is not None else "not ticking (inactive)", t)
 
     def _recording_status(self):
         if self.recorder is not None:
@@ -348,6 +399,16 @@ class MuscleNode(Node):
         return statuses
 
 
+class MuscleNode(MuscleNodeBehaviour, Node):
+    """The plain node: configured and ticking from its construction (ParameterError, with the
+    reason, for bad parameters)."""
+
+    def __init__(self, **kwargs):
+        super().__init__("muscle_node", **kwargs)
+        self._configure()
+        self._start_ticking()
+
+
 def _plain(value):
     """A parameter value as plain Python (arrays as lists) for JSON."""
     return list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else value
@@ -367,13 +428,15 @@ def _claim_recording_directory(path: str):
 
 
 def main(argv=None):
-    """Console entry point: muscle_node [--executor events|single] --ros-args ...
+    """Console entry point: muscle_node [--managed] [--executor events|single] --ros-args ...
 
     SIGINT and SIGTERM stop the node cleanly (a recording is closed properly)."""
     argv = sys.argv if argv is None else argv
     parser = argparse.ArgumentParser(prog="muscle_node", description=__doc__.splitlines()[0])
     parser.add_argument("--executor", choices=("events", "single"), default="events",
                         help="rclpy.experimental.EventsExecutor (default, less CPU) or SingleThreadedExecutor")
+    parser.add_argument("--managed", action="store_true",
+                        help="a lifecycle (managed) node: starts unconfigured, configured and activated through ~/change_state")
     args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -381,7 +444,12 @@ def main(argv=None):
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
-        node = MuscleNode()
+        if args.managed:
+            from .managed_node import ManagedMuscleNode, params_files
+
+            node = ManagedMuscleNode(params_files(argv))
+        else:
+            node = MuscleNode()
         executor = rclpy.experimental.EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
         executor.add_node(node)
         while not stop:  # spin_once, not spin(): EventsExecutor.spin() never returns to Python

@@ -5,7 +5,8 @@ A recording is a rosbag2 bag (bag/writer.py) holding:
   time = its header stamp;
 - every output message of every tick: log time = publish time = the tick's time;
 - the topic CONTROL_TOPIC (std_msgs/String, JSON): {"event": "set_parameters", "parameters":
-  {name: value}} for each accepted parameter change and {"event": "reset"} for each ~/reset;
+  {name: value}} for each accepted parameter change, {"event": "reset"} for each ~/reset, and
+  {"event": "activate"} / {"event": "deactivate"} for a managed node's transitions;
 - an MCAP metadata record METADATA_NAME with the node's complete parameter set at the start
   (`parameters`: a ROS params YAML file), the node's name, and the topic of each role.
 Every message's MCAP sequence number is global across topics: it is the order in which the

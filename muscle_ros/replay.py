@@ -8,8 +8,8 @@ drives the same Engine as muscle_node (engine.py) in one of two ways:
 
 - recorded ticks: a recording made by muscle_node (it has the `muscle_ros` metadata record) replayed
   without --params-file or --rate: messages in their global sequence order (recording.py); each
-  input goes to the engine with its recorded receive time, each recorded parameter change and
-  reset is applied, and each recorded tendon_force message is a tick at its time. This reproduces
+  input goes to the engine with its recorded receive time, each recorded parameter change,
+  reset and activation (managed node) is applied, and each recorded tendon_force message is a tick at its time. This reproduces
   the node's outputs exactly; --verify compares them with the recorded ones.
 - fixed rate: any other bag, or --params-file / --rate given: ticks every 1/rate_hz (--rate, else
   the parameters' rate_hz) from the first input's log time to the last, each input applied at the
@@ -278,7 +278,7 @@ class Replayer:
             self.engine.on_drive(msg.names, msg.position, now)
 
     def on_control(self, message) -> None:
-        """A recorded set_parameters or reset event."""
+        """A recorded set_parameters, reset or activate event."""
         event = decode_control(message.data)
         if event.get("event") == "set_parameters":
             try:
@@ -288,6 +288,8 @@ class Replayer:
                 return
         elif event.get("event") == "reset":
             self.engine.reset()
+        elif event.get("event") == "activate":  # a managed node's activation (deactivate: no ticks follow)
+            self.engine.restart()
         self._write(CONTROL_ROLE, message.data, message.log_time_ns, message.publish_time_ns)
 
     def tick(self, now_ns: int) -> dict:

@@ -62,8 +62,8 @@ class RosTest:
         self.executor.add_node(self.node)
         self.procs: list[subprocess.Popen] = []
 
-    def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300) -> subprocess.Popen:
-        cmd = ["timeout", "-k", "5", str(timeout_s), *node_command(), "--ros-args", "--params-file", str(params_file), *ros_args]
+    def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300, node_args=()) -> subprocess.Popen:
+        cmd = ["timeout", "-k", "5", str(timeout_s), *node_command(), *node_args, "--ros-args", "--params-file", str(params_file), *ros_args]
         log = open(self.tmp_path / f"node{len(self.procs)}.log", "w")
         proc = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT)
         self.procs.append(proc)
