@@ -144,6 +144,8 @@ class ManagedMuscleNode(MuscleNodeBehaviour, LifecycleNode):
             return self._fail("configure", e)
         self._parameter_overrides = overrides  # what declare_parameter takes the values from
         try:
+            if "use_sim_time" in overrides:  # declared by rclpy at start: set it anew
+                self.set_parameters([overrides["use_sim_time"]])
             self._configure()
         except Exception as e:  # noqa: BLE001 - any bad parameter fails the transition, never the node
             self._teardown()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.msg import State, Transition, TransitionEvent
 from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
@@ -50,8 +50,9 @@ class Manager:
             assert client.wait_for_service(timeout_sec=30.0), client.srv_name
         self.pub_drive = n.create_publisher(JointState, "activation", 10)
         self.pub_len = n.create_publisher(JointState, "musculotendon_state", 10)
-        self.forces, self.diagnostics = [], []
+        self.forces, self.diagnostics, self.events = [], [], []
         self.sub_force = n.create_subscription(JointState, "tendon_force", self.forces.append, 100)
+        n.create_subscription(TransitionEvent, "/muscle_node/transition_event", self.events.append, 10)
         n.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
 
     def call(self, client, request):
@@ -129,6 +130,8 @@ def test_every_transition_through_the_services(ros, tmp_path, capsys):
     m.wait_diagnostics(timing_says("not ticking (inactive)"), B, "a second period of the inactive node")
     assert late == []  # no last value left standing (volatile, and nothing published)
     assert max(stamp_s(f) for f in m.forces) < t_deactivated
+    assert any(e.start_state.id == State.TRANSITION_STATE_DEACTIVATING and e.goal_state.id == State.PRIMARY_STATE_INACTIVE
+               for e in m.events)  # announced on ~/transition_event
     n_active = len(m.forces)
 
     # activate again: from equilibrium at the inputs received while inactive (B), not from A's state
