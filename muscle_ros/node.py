@@ -80,8 +80,10 @@ class MuscleNodeBehaviour:
     musculotendon_state, publishes tendon_force, muscle_state (and detail topics) every tick; see
     the README for the full interface. Mixed into an rclpy Node (or LifecycleNode)."""
 
-    _timer = None  # the tick timer while ticking, else None
-    engine = recorder = None  # until configured
+    # What _configure() creates: None (or empty) until then and after _teardown().
+    engine = recorder = sub_drive = sub_lengths = pub_force = pub_state = pub_diag = _diagnostics_timer = None
+    pub_details = _own_services = ()
+    _timer = None  # the tick timer while ticking
 
     def _configure(self):
         """Declare and validate the parameters, build the engine, create the topics, services and
@@ -136,26 +138,20 @@ class MuscleNodeBehaviour:
         recording, destroy the topics, services and timers, forget the parameters declared."""
         self._stop_ticking()
         self._stop_recording()
-        for name in ("sub_drive", "sub_lengths"):
-            if getattr(self, name, None) is not None:
-                self.destroy_subscription(getattr(self, name))
-        for pub in (getattr(self, "pub_force", None), getattr(self, "pub_state", None), *getattr(self, "pub_details", ())):
-            if pub is not None:
-                self._destroy_output_publisher(pub)
-        if getattr(self, "pub_diag", None) is not None:
-            self.destroy_publisher(self.pub_diag)
-        for srv in getattr(self, "_own_services", ()):
-            self.destroy_service(srv)
-        if getattr(self, "_diagnostics_timer", None) is not None:
-            self.destroy_timer(self._diagnostics_timer)
+        created = [(self.destroy_subscription, self.sub_drive), (self.destroy_subscription, self.sub_lengths),
+                   *((self._destroy_output_publisher, p) for p in (self.pub_force, self.pub_state, *self.pub_details)),
+                   (self.destroy_publisher, self.pub_diag), *((self.destroy_service, s) for s in self._own_services),
+                   (self.destroy_timer, self._diagnostics_timer)]
+        for destroy, entity in created:
+            if entity is not None:
+                destroy(entity)
         with contextlib.suppress(ValueError):  # not added when the parameters failed first
             self.remove_on_set_parameters_callback(self._on_set_parameters)
         for name in set(self.list_parameters([], 0).names) - self._own_parameters:
             self._descriptors[name].read_only = False  # rclpy undeclares only writable parameters
             self.undeclare_parameter(name)
-        for name in ("sub_drive", "sub_lengths", "pub_force", "pub_state", "pub_diag", "_diagnostics_timer", "recorder", "engine"):
-            setattr(self, name, None)
-        self.pub_details, self._own_services = [], []
+        self.engine = self.sub_drive = self.sub_lengths = self.pub_force = self.pub_state = self.pub_diag = None
+        self._diagnostics_timer, self.pub_details, self._own_services = None, (), ()
 
     def _start_ticking(self):
         self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
