@@ -109,8 +109,9 @@ class ManagedMuscleNode(MuscleNodeBehaviour, LifecycleNode):
 
     def _guard_change_state(self):
         """A ChangeState request for a transition not available in the current state fails (the
-        response says success: false, the log says why): rclpy's own handler raises instead,
-        from the executor, which ends the process."""
+        response says success: false, the log says why): the handler of these rclpy wheels
+        raises instead, from the executor, which ends the process (ros2/rclpy#1209, fixed upstream
+        by #1319)."""
         service = self._service_change_state
         handle = service.callback
 
