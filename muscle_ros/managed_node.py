@@ -130,8 +130,8 @@ class ManagedMuscleNode(MuscleNodeBehaviour, LifecycleNode):
     def _create_output_publisher(self, topic):
         return self.create_lifecycle_publisher(JointState, topic, OUTPUT_QOS)
 
-    def _destroy_output_publisher(self, publisher):
-        self.destroy_lifecycle_publisher(publisher)
+    def _destroy_publisher(self, publisher):
+        self.destroy_lifecycle_publisher(publisher)  # any publisher, managed or not
 
     def _fail(self, what: str, e: Exception) -> TransitionCallbackReturn:
         self.get_logger().error(f"{what} failed: {_reason(e)}")

@@ -80,16 +80,14 @@ class MuscleNodeBehaviour:
     musculotendon_state, publishes tendon_force, muscle_state (and detail topics) every tick; see
     the README for the full interface. Mixed into an rclpy Node (or LifecycleNode)."""
 
-    # What _configure() creates: None (or empty) until then and after _teardown().
-    engine = recorder = sub_drive = sub_lengths = pub_force = pub_state = pub_diag = _diagnostics_timer = None
-    pub_details = _own_services = ()
+    engine = recorder = None  # until configured, and after _teardown()
     _timer = None  # the tick timer while ticking
 
     def _configure(self):
         """Declare and validate the parameters, build the engine, create the topics, services and
         diagnostics, start recording if record.path is set: everything but the ticks
         (ParameterError with the reason for bad parameters). _teardown() undoes it."""
-        self._own_parameters = set(self.list_parameters([], 0).names)
+        self._before_configure = self._entities()
         self.settings = {name: self._declare(name, default, read_only, doc) for name, (default, read_only, doc) in NODE_PARAMETERS.items()}
         names = self.declare_parameter(
             "muscle_names", [""], ParameterDescriptor(read_only=True, description="the muscles, in the order of every output")
@@ -111,8 +109,8 @@ class MuscleNodeBehaviour:
         self.pub_state = self._create_output_publisher("muscle_state")
         self.pub_details = [self._create_output_publisher(t) for t in DETAIL_TOPICS]
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
-        self._own_services = [self.create_service(Trigger, "~/reset", self._on_reset),
-                              self.create_service(SetBool, "~/record", self._on_record)]
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_service(SetBool, "~/record", self._on_record)
         self.recorder = None
         self._record_error = ""
         if self.settings["record.path"]:
@@ -122,7 +120,7 @@ class MuscleNodeBehaviour:
         self._last_tick_wall = None
         self._flags_period = np.zeros(len(names), np.uint8)
         self._counts_reported = {}
-        self._diagnostics_timer = self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
+        self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
         self.get_logger().info(
             f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and 'musculotendon_state'"
         )
@@ -130,28 +128,31 @@ class MuscleNodeBehaviour:
     def _create_output_publisher(self, topic):
         return self.create_publisher(JointState, topic, OUTPUT_QOS)
 
-    def _destroy_output_publisher(self, publisher):
+    def _destroy_publisher(self, publisher):
         self.destroy_publisher(publisher)
+
+    def _entities(self) -> dict:
+        """{kind: set} of the node's publishers, subscriptions, services, clients, timers and parameter names."""
+        return {"publishers": set(self.publishers), "subscriptions": set(self.subscriptions), "services": set(self.services),
+                "clients": set(self.clients), "timers": set(self.timers), "parameters": set(self.list_parameters([], 0).names)}
 
     def _teardown(self):
         """Undo _configure() (also a partial one, after a ParameterError): stop ticking, close the
-        recording, destroy the topics, services and timers, forget the parameters declared."""
+        recording, destroy every entity created since and forget every parameter declared since."""
         self._stop_ticking()
         self._stop_recording()
-        created = [(self.destroy_subscription, self.sub_drive), (self.destroy_subscription, self.sub_lengths),
-                   *((self._destroy_output_publisher, p) for p in (self.pub_force, self.pub_state, *self.pub_details)),
-                   (self.destroy_publisher, self.pub_diag), *((self.destroy_service, s) for s in self._own_services),
-                   (self.destroy_timer, self._diagnostics_timer)]
-        for destroy, entity in created:
-            if entity is not None:
-                destroy(entity)
         with contextlib.suppress(ValueError):  # not added when the parameters failed first
             self.remove_on_set_parameters_callback(self._on_set_parameters)
-        for name in set(self.list_parameters([], 0).names) - self._own_parameters:
-            self._descriptors[name].read_only = False  # rclpy undeclares only writable parameters
-            self.undeclare_parameter(name)
-        self.engine = self.sub_drive = self.sub_lengths = self.pub_force = self.pub_state = self.pub_diag = None
-        self._diagnostics_timer, self.pub_details, self._own_services = None, (), ()
+        destroy = {"publishers": self._destroy_publisher, "subscriptions": self.destroy_subscription, "services": self.destroy_service,
+                   "clients": self.destroy_client, "timers": self.destroy_timer, "parameters": self._undeclare}
+        for kind, entities in self._entities().items():
+            for entity in entities - self._before_configure[kind]:
+                destroy[kind](entity)
+        self.engine = None
+
+    def _undeclare(self, name):
+        self._descriptors[name].read_only = False  # rclpy undeclares only writable parameters
+        self.undeclare_parameter(name)
 
     def _start_ticking(self):
         self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)

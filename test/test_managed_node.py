@@ -145,6 +145,9 @@ def test_every_transition_through_the_services(ros, tmp_path, capsys):
     assert m.transition(Transition.TRANSITION_CLEANUP)
     assert m.state() == State.PRIMARY_STATE_UNCONFIGURED
     ros.spin_until(lambda: m.sub_force.get_publisher_count() == 0, what="tendon_force publisher gone")
+    services = lambda: {name for name, _ in ros.node.get_service_names_and_types_by_node("muscle_node", "/")}  # noqa: E731
+    ros.spin_until(lambda: "/muscle_node/reset" not in services() and "/muscle_node/change_state" in services(),
+                   what="~/reset gone, the lifecycle services kept")
     assert (bag / "metadata.yaml").exists()
     from rosbags.highlevel import AnyReader
 
