@@ -21,7 +21,9 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     python_requires=">=3.10",
-    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
+    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml",
+                      "scipy",  # EMG filter design at run time (muscle_ros/emg)
+                      *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
                  "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",

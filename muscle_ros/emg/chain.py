@@ -1,0 +1,245 @@
+"""The EMG chain: raw surface EMG samples in, muscle excitations out, streaming and causal.
+
+Per channel, at the EMG sample rate: offset removal (optional), Butterworth high-pass, full-wave
+rectification, Butterworth low-pass (the envelope). Then decimation (every `decimation`-th
+envelope sample: only after the low-pass, so nothing aliases), normalisation by the channel's MVC
+and clamping to [0, 1]. Per muscle, at the excitation rate: the weighted sum of its channels (or
+its constant), clamped to [0, 1]; the electromechanical delay d; the CEINMS second-order neural
+filter (Lloyd & Besier 2003, eq. 2-3; CEINMS ExponentialActivation)
+
+    u(t) = alpha e(t - d) - beta1 u(t - 1) - beta2 u(t - 2),
+    beta1 = C1 + C2,  beta2 = C1 C2,  alpha = 1 + beta1 + beta2  (unity gain at DC),
+
+and the shape factor (Lloyd & Besier 2003, eq. 4) (e^(A u) - 1) / (e^A - 1), A in (-3, 0).
+
+Safety, per channel: a non-finite sample is replaced by the channel's last finite value; a
+non-finite or saturated (|x| >= adc_range) sample marks the channel dead until silence_timeout
+after it, and a channel whose value has not changed for silence_timeout is dead (silent). A dead
+channel contributes nothing; a muscle whose source channels are all dead gets excitation 0.
+
+All the per-sample work is one compiled call (`_run`) per block of samples.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import jit
+from .filters import butterworth, group_delay_s, sos_section, zero_phase
+from .params import EmgConfig
+
+# Channel health bits (EmgChain.health)
+NONFINITE, SATURATED, SILENT = 1, 2, 4
+NEVER = -(1 << 62)
+# counters[] slots
+_TOTAL, _PHASE, _OFFSET_SET, _RING_POS, _LAST_OUTPUT = range(5)
+
+
+def neural_coefficients(c1, c2):
+    """(alpha, beta1, beta2) of the neural filter from C1, C2 (unity DC gain: alpha = 1 + beta1 + beta2)."""
+    c1, c2 = np.asarray(c1, float), np.asarray(c2, float)
+    beta1, beta2 = c1 + c2, c1 * c2
+    return 1.0 + beta1 + beta2, beta1, beta2
+
+
+@jit
+def shape_factor(u, a):
+    """(e^(A u) - 1) / (e^A - 1); the linear limit u at A = 0."""
+    if a == 0.0:
+        return u
+    return np.expm1(a * u) / np.expm1(a)
+
+
+@jit
+def _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
+    """One excitation sample from one envelope sample per channel: normalise and clamp, map to
+    muscles, delay, neural filter, shape factor; writes out [muscles]; ring/u_hist carried."""
+    n_muscles, n_channels = weights.shape
+    length = ring.shape[1]
+    for m in range(n_muscles):
+        s, sources, alive = 0.0, 0, 0
+        for c in range(n_channels):
+            w = weights[m, c]
+            if w > 0.0:
+                sources += 1
+                if not dead[c]:
+                    alive += 1
+                    s += w * min(max(env[c] / mvc[c], 0.0), 1.0)
+        if sources == 0:
+            s = constant[m]
+        s = min(max(s, 0.0), 1.0)
+        ring[m, pos] = s
+        e_d = ring[m, (pos - delay[m]) % length]
+        u = coef[m, 0] * e_d - coef[m, 1] * u_hist[m, 0] - coef[m, 2] * u_hist[m, 1]
+        u_hist[m, 1] = u_hist[m, 0]
+        u_hist[m, 0] = u
+        v = shape_factor(min(max(u, 0.0), 1.0), shape[m])
+        out[m] = 0.0 if sources > 0 and alive == 0 else v
+
+
+@jit
+def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, counters, limits,
+         mvc, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out):
+    """Filter the block x [samples, channels] at the EMG rate and emit an excitation row into out
+    every `decimation` samples; returns the number of rows written. limits = (decimation,
+    adc_range, silence samples, remove_offset)."""
+    decimation, adc_range, silence, remove_offset = int(limits[0]), limits[1], int(limits[2]), limits[3] != 0.0
+    n_channels = x.shape[1]
+    n_out = 0
+    for i in range(x.shape[0]):
+        t = counters[_TOTAL]
+        for c in range(n_channels):
+            v = x[i, c]
+            if not np.isfinite(v):
+                last_fault[c, 0] = t
+                v = last_value[c]
+            else:
+                if adc_range > 0.0 and abs(v) >= adc_range:
+                    last_fault[c, 1] = t
+                if v != last_value[c] or t == 0:
+                    last_change[c] = t
+                last_value[c] = v
+            if remove_offset:
+                if counters[_OFFSET_SET] == 0:
+                    offset[c] = v
+                v -= offset[c]
+            for k in range(hp.shape[0]):
+                v = sos_section(hp[k], z_hp[c, k], v)
+            v = abs(v)
+            for k in range(lp.shape[0]):
+                v = sos_section(lp[k], z_lp[c, k], v)
+            env[c] = v
+        counters[_OFFSET_SET] = 1
+        counters[_TOTAL] = t + 1
+        counters[_PHASE] += 1
+        if counters[_PHASE] >= decimation:
+            counters[_PHASE] = 0
+            for c in range(n_channels):
+                fault = max(last_fault[c, 0], last_fault[c, 1])
+                dead[c] = (t - fault < silence) or (t - last_change[c] >= silence)
+            pos = counters[_RING_POS]
+            _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
+            counters[_RING_POS] = (pos + 1) % ring.shape[1]
+            counters[_LAST_OUTPUT] = t
+            n_out += 1
+    return n_out
+
+
+@jit
+def _excitations(env, mvc, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
+    """The excitation stage over rows of envelopes (offline mode), state from zero."""
+    for i in range(env.shape[0]):
+        _excitation_stage(env[i], mvc, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
+
+
+class EmgChain:
+    """The streaming chain for one EmgConfig. `process(x)` takes a block of raw samples [samples,
+    channels] (any number of rows, carried state) and returns the excitation rows [k, muscles] it
+    produced (a view, valid until the next call)."""
+
+    def __init__(self, config: EmgConfig):
+        self.config = cfg = config
+        self.highpass = butterworth("highpass", cfg.highpass_frequency, cfg.highpass_order, cfg.sample_rate)
+        self.lowpass = butterworth("lowpass", cfg.lowpass_frequency, cfg.lowpass_order, cfg.sample_rate)
+        n_ch, n_m = len(cfg.channel_names), len(cfg.muscle_names)
+        self._coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
+        self._limits = np.array([cfg.decimation, cfg.adc_range, max(1, round(cfg.silence_timeout * cfg.sample_rate)),
+                                 float(cfg.remove_offset)])
+        self._z_hp = np.zeros((n_ch, self.highpass.shape[0], 2))
+        self._z_lp = np.zeros((n_ch, self.lowpass.shape[0], 2))
+        self._offset, self._last_value = np.zeros(n_ch), np.zeros(n_ch)
+        self._last_change, self._last_fault = np.zeros(n_ch, np.int64), np.full((n_ch, 2), NEVER, np.int64)
+        self._counters = np.zeros(5, np.int64)
+        self._ring = np.zeros((n_m, int(cfg.delay.max()) + 1))
+        self._u_hist = np.zeros((n_m, 2))
+        self.envelope = np.zeros(n_ch)  # newest low-pass output per channel (EMG units)
+        self._dead = np.zeros(n_ch, np.bool_)
+        self._out = np.zeros((64, n_m))
+        self.excitation = np.zeros(n_m)  # newest excitation per muscle
+        self.reset()
+
+    def reset(self):
+        """Back to the state before the first sample."""
+        for a in (self._z_hp, self._z_lp, self._offset, self._last_value, self._last_change, self._counters,
+                  self._ring, self._u_hist, self.envelope, self.excitation):
+            a[...] = 0
+        self._last_fault[:] = NEVER
+        self._dead[:] = False
+
+    def process(self, x) -> np.ndarray:
+        x = np.asarray(x, np.float64)
+        if x.ndim != 2 or x.shape[1] != self._offset.size:
+            raise ValueError(f"EMG block of shape {x.shape}: expected [samples, {self._offset.size}]")
+        rows = x.shape[0] // self.config.decimation + 1
+        if rows > self._out.shape[0]:
+            self._out = np.zeros((2 * rows, self._out.shape[1]))
+        cfg = self.config
+        n = _run(x, self._offset, self.highpass, self._z_hp, self.lowpass, self._z_lp, self._last_value,
+                 self._last_change, self._last_fault, self._counters, self._limits, cfg.mvc, cfg.weights,
+                 cfg.constant, self._coef, cfg.shape_factor, cfg.delay, self._ring, self._u_hist, self.envelope,
+                 self._dead, self._out)
+        if n:
+            self.excitation[:] = self._out[n - 1]
+        return self._out[:n]
+
+    @property
+    def samples(self) -> int:
+        """Samples processed since the start (or reset)."""
+        return int(self._counters[_TOTAL])
+
+    @property
+    def last_output_sample(self) -> int:
+        """Index of the newest EMG sample that an excitation row used (-1 before the first)."""
+        return int(self._counters[_LAST_OUTPUT]) if self._counters[_TOTAL] >= self.config.decimation else -1
+
+    def health(self) -> np.ndarray:
+        """Per channel bits, as of the newest sample: NONFINITE or SATURATED (such a sample within
+        silence_timeout), SILENT (value unchanged for silence_timeout). Non-zero = dead."""
+        t = self.samples - 1
+        if t < 0:
+            return np.zeros(self._offset.size, np.uint8)
+        silence = int(self._limits[2])
+        recent = (t - self._last_fault) < silence
+        silent = (t - self._last_change) >= silence
+        return (recent[:, 0] * NONFINITE | recent[:, 1] * SATURATED | silent * SILENT).astype(np.uint8)
+
+    def warm_up(self):
+        """Compile (or load from the cache) every kernel, then reset."""
+        self.process(np.zeros((2, self._offset.size)))
+        self.reset()
+
+    def group_delays_s(self, envelope_hz, emg_hz):
+        """(low-pass group delay [s] at envelope frequencies, high-pass group delay [s] at EMG
+        frequencies): the envelope lags the muscle's activity by about their sum (README)."""
+        fs = self.config.sample_rate
+        return group_delay_s(self.lowpass, envelope_hz, fs), group_delay_s(self.highpass, emg_hz, fs)
+
+
+def offline_envelope(x, config: EmgConfig, padding: str = "scipy") -> np.ndarray:
+    """Zero-phase version of the chain up to the envelope, for recorded trials: each channel's mean
+    removed (the whole record's, when remove_offset), the high-pass and low-pass run forward and
+    backward (filters.zero_phase), full-wave rectification between. Returns [samples, channels]
+    in the EMG's units (not normalised)."""
+    cfg = config
+    x = np.asarray(x, float)
+    if cfg.remove_offset:
+        x = x - x.mean(axis=0)
+    y = np.abs(zero_phase("highpass", cfg.highpass_frequency, cfg.highpass_order, cfg.sample_rate, x, padding))
+    return zero_phase("lowpass", cfg.lowpass_frequency, cfg.lowpass_order, cfg.sample_rate, y, padding)
+
+
+def offline_excitation(x, config: EmgConfig, padding: str = "scipy") -> np.ndarray:
+    """Excitations [k, muscles] of a recorded trial: offline_envelope decimated, then the same
+    excitation stage as the stream (normalisation, map, delay, neural filter, shape; causal,
+    since these model the muscle, not noise)."""
+    cfg = config
+    env = np.ascontiguousarray(offline_envelope(x, cfg, padding)[cfg.decimation - 1:: cfg.decimation])
+    n_m = len(cfg.muscle_names)
+    out = np.zeros((env.shape[0], n_m))
+    coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
+    _excitations(env, cfg.mvc, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
+                 cfg.delay, np.zeros((n_m, int(cfg.delay.max()) + 1)), np.zeros((n_m, 2)), out)
+    return out
+
+
+__all__ = ["EmgChain", "NONFINITE", "SATURATED", "SILENT", "neural_coefficients", "offline_envelope",
+           "offline_excitation", "shape_factor"]
