@@ -39,6 +39,8 @@ setup(
             "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
+            "emg_node = muscle_ros.emg_node:main",
+            "emg_replay = muscle_ros.emg_replay:main",
         ],
     },
 )

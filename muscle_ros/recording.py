@@ -78,9 +78,11 @@ def parameter_snapshot(settings: dict, engine, use_sim_time: bool) -> dict:
     return out
 
 
-def topic_types(topics: dict) -> dict:
-    """{topic name: type} of a recording's {role: topic name}."""
-    return {name: (CONTROL_TYPE if role == CONTROL_ROLE else JOINT_STATE) for role, name in topics.items()}
+def topic_types(topics: dict, types: dict | None = None) -> dict:
+    """{topic name: type} of a recording's {role: topic name}; `types` {role: type} for roles
+    that are not JointState (e.g. emg_node's raw EMG)."""
+    types = types or {}
+    return {name: types.get(role, CONTROL_TYPE if role == CONTROL_ROLE else JOINT_STATE) for role, name in topics.items()}
 
 
 def recording_metadata(node_name: str, parameters: dict, topics: dict) -> dict:
@@ -108,12 +110,13 @@ class NodeRecorder:
     CONTROL_ROLE. Never raises; failures show in `status` and `error`.
     """
 
-    def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0):
+    def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0,
+                 types: dict | None = None):
         self.topics = dict(topics)
         metadata = {METADATA_NAME: recording_metadata(node_name, parameters, self.topics)}
         self.path = path
         self._sequence = itertools.count()
-        self._recorder = Recorder(path, topic_types(self.topics), compression=compression, flush_period=flush_period, metadata=metadata)
+        self._recorder = Recorder(path, topic_types(self.topics, types), compression=compression, flush_period=flush_period, metadata=metadata)
 
     @property
     def status(self) -> str:

@@ -36,10 +36,10 @@ def claim_domain():
     raise RuntimeError("no free ROS domain id in 1-100")
 
 
-def node_command() -> list:
-    """The muscle_node console script next to this Python (pip install -e), else the module."""
-    script = Path(sys.executable).parent / "muscle_node"
-    return [str(script)] if script.exists() else [sys.executable, "-m", "muscle_ros.node"]
+def node_command(name: str = "muscle_node", module: str = "muscle_ros.node") -> list:
+    """A node's console script next to this Python (pip install -e), else its module."""
+    script = Path(sys.executable).parent / name
+    return [str(script)] if script.exists() else [sys.executable, "-m", module]
 
 
 def write_params(path: Path, muscles: dict, node_name: str = "muscle_node", **node_params) -> Path:
@@ -62,8 +62,9 @@ class RosTest:
         self.executor.add_node(self.node)
         self.procs: list[subprocess.Popen] = []
 
-    def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300) -> subprocess.Popen:
-        cmd = ["timeout", "-k", "5", str(timeout_s), *node_command(), "--ros-args", "--params-file", str(params_file), *ros_args]
+    def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300, command=None) -> subprocess.Popen:
+        """Start a node (muscle_node unless `command`, e.g. node_command("emg_node", "muscle_ros.emg_node"))."""
+        cmd = ["timeout", "-k", "5", str(timeout_s), *(command or node_command()), "--ros-args", "--params-file", str(params_file), *ros_args]
         log = open(self.tmp_path / f"node{len(self.procs)}.log", "w")
         proc = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT)
         self.procs.append(proc)

@@ -78,9 +78,9 @@ def _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, rin
 
 @jit
 def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, counters, limits,
-         mvc, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out):
+         mvc, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
     """Filter the block x [samples, channels] at the EMG rate and emit an excitation row into out
-    every `decimation` samples; returns the number of rows written. limits = (decimation,
+    (and the envelope into env_out) every `decimation` samples; returns the number of rows written. limits = (decimation,
     adc_range, silence samples, remove_offset)."""
     decimation, adc_range, silence, remove_offset = int(limits[0]), limits[1], int(limits[2]), limits[3] != 0.0
     n_channels = x.shape[1]
@@ -118,6 +118,7 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
                 dead[c] = (t - fault < silence) or (t - last_change[c] >= silence)
             pos = counters[_RING_POS]
             _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
+            env_out[n_out] = env
             counters[_RING_POS] = (pos + 1) % ring.shape[1]
             counters[_LAST_OUTPUT] = t
             n_out += 1
@@ -134,7 +135,8 @@ def _excitations(env, mvc, dead, weights, constant, coef, shape, delay, ring, u_
 class EmgChain:
     """The streaming chain for one EmgConfig. `process(x)` takes a block of raw samples [samples,
     channels] (any number of rows, carried state) and returns the excitation rows [k, muscles] it
-    produced (a view, valid until the next call)."""
+    produced; `envelopes` then holds the envelope rows [k, channels] (EMG units) at the same
+    instants. Both are views, valid until the next call."""
 
     def __init__(self, config: EmgConfig):
         self.config = cfg = config
@@ -153,8 +155,9 @@ class EmgChain:
         self._u_hist = np.zeros((n_m, 2))
         self.envelope = np.zeros(n_ch)  # newest low-pass output per channel (EMG units)
         self._dead = np.zeros(n_ch, np.bool_)
-        self._out = np.zeros((64, n_m))
+        self._out, self._env_out = np.zeros((64, n_m)), np.zeros((64, n_ch))
         self.excitation = np.zeros(n_m)  # newest excitation per muscle
+        self.envelopes = self._env_out[:0]
         self.reset()
 
     def reset(self):
@@ -171,14 +174,15 @@ class EmgChain:
             raise ValueError(f"EMG block of shape {x.shape}: expected [samples, {self._offset.size}]")
         rows = x.shape[0] // self.config.decimation + 1
         if rows > self._out.shape[0]:
-            self._out = np.zeros((2 * rows, self._out.shape[1]))
+            self._out, self._env_out = np.zeros((2 * rows, self._out.shape[1])), np.zeros((2 * rows, self._env_out.shape[1]))
         cfg = self.config
         n = _run(x, self._offset, self.highpass, self._z_hp, self.lowpass, self._z_lp, self._last_value,
                  self._last_change, self._last_fault, self._counters, self._limits, cfg.mvc, cfg.weights,
                  cfg.constant, self._coef, cfg.shape_factor, cfg.delay, self._ring, self._u_hist, self.envelope,
-                 self._dead, self._out)
+                 self._dead, self._out, self._env_out)
         if n:
             self.excitation[:] = self._out[n - 1]
+        self.envelopes = self._env_out[:n]
         return self._out[:n]
 
     @property

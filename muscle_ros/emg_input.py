@@ -1,0 +1,57 @@
+"""The EMG messages emg_node accepts, decoded into blocks of samples for the EmgEngine; shared by
+emg_node, emg_replay and muscle_emg_mvc (so they read a message the same way).
+
+There is no standard ROS EMG message; drivers publish one of:
+- std_msgs/Float32MultiArray or Float64MultiArray: `data` row-major with layout.dim =
+  [samples, channels] (dim[1].size = the number of channels), or one sample of channels (one
+  dim of size channels, or no dims and len(data) = channels); data_offset 0. No header: the
+  block's newest sample is stamped with the receive time.
+- sensor_msgs/JointState: one sample, name = channel names, position = values; header stamp =
+  the sample's time (the receive time when 0).
+A message that does not fit is counted under its reason (EmgEngine.counts), never raised.
+"""
+from __future__ import annotations
+
+import numpy as np
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32MultiArray, Float64MultiArray
+
+from . import cdr
+
+INPUT_TYPES = {"float32_multiarray": Float32MultiArray, "float64_multiarray": Float64MultiArray, "joint_state": JointState}
+TYPE_NAMES = {"float32_multiarray": "std_msgs/msg/Float32MultiArray", "float64_multiarray": "std_msgs/msg/Float64MultiArray",
+              "joint_state": "sensor_msgs/msg/JointState"}
+
+
+class Malformed(ValueError):
+    """A message that cannot be read as EMG; str() is the counted reason."""
+
+
+def multiarray_block(msg, n_channels: int) -> np.ndarray:
+    """[samples, channels] of a Float32/64MultiArray, or Malformed(reason)."""
+    data = np.asarray(msg.data, np.float64)
+    dims = [d.size for d in msg.layout.dim]
+    if msg.layout.data_offset != 0:
+        raise Malformed("data_offset")
+    if len(dims) == 2 and dims[1] == n_channels and dims[0] * dims[1] == data.size and dims[0] > 0:
+        return data.reshape(dims[0], n_channels)
+    if len(dims) <= 1 and data.size == n_channels and (not dims or dims[0] == n_channels):
+        return data.reshape(1, n_channels)
+    raise Malformed("wrong_layout")
+
+
+def feed(engine, input_type: str, data: bytes, receive_ns: int) -> None:
+    """Decode one raw message of `input_type` and hand it to the engine; count it if malformed."""
+    try:
+        if input_type == "joint_state":
+            msg = cdr.decode_joint_state(data)
+            stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
+            engine.on_named_sample(msg.names, np.asarray(msg.position, np.float64), stamp or receive_ns, receive_ns)
+        else:
+            block = multiarray_block(deserialize_message(data, INPUT_TYPES[input_type]), len(engine.config.channel_names))
+            engine.on_block(block, receive_ns, receive_ns)
+    except Malformed as e:
+        engine.counts[str(e)] += 1
+    except Exception:  # noqa: BLE001 - bytes that do not decode are counted, never raised
+        engine.counts["undecodable"] += 1

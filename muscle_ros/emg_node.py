@@ -1,0 +1,234 @@
+"""emg_node: raw surface EMG in (topic emg), muscle excitations out (topic excitation, for
+muscle_node), at a fixed rate. A thin layer around the EmgEngine (emg/engine.py), which
+emg_replay shares.
+
+    emg_node --ros-args --params-file config/emg_example.yaml
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+import rclpy
+import rclpy.experimental
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
+
+from . import cdr
+from .core.params import ParameterError
+from .emg.engine import EmgEngine
+from .emg.params import CHANNEL_KEYS, MUSCLE_KEYS
+from .emg_input import INPUT_TYPES, TYPE_NAMES, feed
+from .emg_node_parameters import CHAIN_SETTINGS, NODE_SETTINGS, settings_and_config, snapshot
+from .node import INPUT_QOS, OUTPUT_QOS
+from .recording import CONTROL_ROLE, NodeRecorder
+
+NODE_NAME = "emg_node"
+EMG_ROLE, EXCITATION_ROLE = "emg", "excitation"
+OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+HEALTH_NAMES = ((1, "non-finite"), (2, "saturated"), (4, "silent"))
+
+
+def encode_excitation(stamp_ns: int, names, excitation) -> bytes:
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return cdr.encode_joint_state(sec, nsec, "", names, excitation, (), ())
+
+
+def dead_muscles(config, health) -> list:
+    """Muscles whose EMG sources are all dead (health != 0)."""
+    has = config.weights > 0
+    dead = has & (health != 0)[None, :]
+    return [config.muscle_names[m] for m in range(len(config.muscle_names)) if has[m].any() and dead[m].sum() == has[m].sum()]
+
+
+class EmgNode(Node):
+    """Subscribes emg, publishes excitation (JointState: name = muscles, position = u) every
+    tick, stamped with the time of the newest EMG sample used; see the README."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        params = self._read_parameters()
+        self.settings, self.config = settings_and_config(params)
+        self.engine = EmgEngine(self.config, self.settings["input_timeout"])
+        self.engine.warm_up()
+        self.input_type = self.settings["input_type"]
+        self.sub = self.create_subscription(INPUT_TYPES[self.input_type], EMG_ROLE, self._on_emg, INPUT_QOS, raw=True)
+        self.pub = self.create_publisher(JointState, EXCITATION_ROLE, OUTPUT_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
+        self.recorder, self._record_error = None, ""
+        if self.settings["record.path"]:
+            self._start_recording(self.settings["record.path"])
+        self._reported = {}
+        self._gaps_reported = 0
+        self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
+        self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
+        c = self.config
+        self.get_logger().info(f"{len(c.channel_names)} EMG channels at {c.sample_rate:g} Hz ({self.input_type}) -> "
+                               f"{len(c.muscle_names)} muscles, excitation at {self.settings['rate_hz']:g} Hz "
+                               f"(chain decimation {c.decimation})")
+
+    def _read_parameters(self) -> dict:
+        """Declare every parameter (read-only, fixed at start-up) and nest the values given."""
+        def get(name, doc):
+            d = ParameterDescriptor(description=doc, read_only=True, dynamic_typing=True)
+            return self.declare_parameter(name, None, d).value
+
+        params = {}
+        for name, (_, doc) in {**NODE_SETTINGS, **CHAIN_SETTINGS}.items():
+            value = get(name, doc)
+            if value is not None:
+                group, _, key = name.rpartition(".")
+                (params.setdefault(group, {}) if group else params)[key] = value
+        for names, group, keys in (("channel_names", "channels", CHANNEL_KEYS), ("muscle_names", "muscles", MUSCLE_KEYS)):
+            listed = [n for n in (get(names, f"the {group}, in order") or []) if n]
+            params[names] = listed
+            for item in listed:
+                for key, (_, doc) in keys.items():
+                    value = get(f"{group}.{item}.{key}", f"{group[:-1]} {item}: {doc}")
+                    if value is not None:
+                        params.setdefault(group, {}).setdefault(item, {})[key] = _plain(value)
+        return params
+
+    # ---- input and ticks ------------------------------------------------------------------
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _on_emg(self, data):
+        now = self._now_ns()
+        if self.recorder is not None:
+            self.recorder.record(EMG_ROLE, data, now)
+        feed(self.engine, self.input_type, data, now)
+
+    def _on_tick(self):
+        now = self._now_ns()
+        tick = self.engine.tick(now)
+        data = encode_excitation(tick.stamp_ns, self.config.muscle_names, tick.excitation)
+        self.pub.publish(data)
+        if self.recorder is not None:
+            self.recorder.record(EXCITATION_ROLE, data, now, tick.stamp_ns or now)
+
+    # ---- recording ------------------------------------------------------------------------
+    def _start_recording(self, path):
+        target, n = Path(path), 1
+        while target.exists() and (not target.is_dir() or any(target.iterdir())):
+            target, n = Path(f"{path}_{n}"), n + 1
+        topics = {EMG_ROLE: self.sub.topic_name, EXCITATION_ROLE: self.pub.topic_name,
+                  CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
+        self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(), snapshot(self.settings, self.config),
+                                     compression=self.settings["record.compression"], types={EMG_ROLE: TYPE_NAMES[self.input_type]})
+        if self.recorder.status == "failed":
+            self._record_error = f"recording to {target} failed: {self.recorder.error}"
+            self.get_logger().error(self._record_error)
+            self.recorder = None
+        else:
+            self.get_logger().info(f"recording to {target}")
+
+    def close(self):
+        if self.recorder is not None:
+            recorder, self.recorder = self.recorder, None
+            recorder.close()
+
+    # ---- diagnostics ----------------------------------------------------------------------
+    @staticmethod
+    def _status(name, level, message, values):
+        return DiagnosticStatus(level=level, name=f"{NODE_NAME}: {name}", message=message, hardware_id="muscle_ros",
+                                values=[KeyValue(key=k, value=f"{v:.6g}" if isinstance(v, float) else str(v)) for k, v in values.items()])
+
+    def _publish_diagnostics(self):
+        now = self._now_ns()
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [self._input_status(now), self._clock_status(), self._channel_status(), self._muscle_status(now),
+                      self._recording_status()]
+        self.pub_diag.publish(msg)
+
+    def _input_status(self, now):
+        e = self.engine
+        counts = dict(e.counts)
+        new = {k: v - self._reported.get(k, 0) for k, v in counts.items() if v != self._reported.get(k, 0)}
+        self._reported = counts
+        values = {"samples": e.chain.samples, **{f"total_{k}": v for k, v in counts.items()}}
+        if e.stale(now):
+            return self._status("input", ERROR, f"no EMG for more than input_timeout = {self.settings['input_timeout']:g} s: "
+                                "excitation 0", values)
+        if new:
+            return self._status("input", WARN, "rejected messages: " + ", ".join(f"{k} {v}" for k, v in new.items()), values)
+        return self._status("input", OK, "EMG fresh", values)
+
+    def _clock_status(self):
+        c = self.engine.clock
+        values = {"nominal_rate_hz": c.nominal_hz, "measured_rate_hz": c.measured_hz, "drift_percent": 100 * c.drift,
+                  "gaps": c.gaps, "missing_samples": c.missing_samples, "stamps_backwards": c.backwards}
+        problems = []
+        if c.measured_hz and abs(c.drift) > self.settings["rate_tolerance"]:
+            problems.append(f"measured {c.measured_hz:.2f} Hz vs sample_rate {c.nominal_hz:g} Hz "
+                            f"({100 * c.drift:+.2f} %): set sample_rate to the device's real rate")
+        if c.gaps > self._gaps_reported:
+            problems.append(f"{c.gaps - self._gaps_reported} gaps (about {c.missing_samples} samples missing in all)")
+        self._gaps_reported = c.gaps
+        return self._status("sample clock", WARN if problems else OK, "; ".join(problems) or "on rate", values)
+
+    def _channel_status(self):
+        health = self.engine.chain.health()
+        bad = {c: ", ".join(n for bit, n in HEALTH_NAMES if h & bit) for c, h in zip(self.config.channel_names, health) if h}
+        values = {f"channel {c}": v for c, v in bad.items()}
+        return self._status("channels", WARN if bad else OK, f"{len(bad)} dead channels" if bad else "all channels alive", values)
+
+    def _muscle_status(self, now):
+        if self.engine.stale(now):
+            return self._status("muscles", ERROR, "EMG stale: every muscle with EMG sources at 0", {})
+        dead = dead_muscles(self.config, self.engine.chain.health())
+        if dead:
+            return self._status("muscles", ERROR, f"all EMG sources dead, excitation 0: {', '.join(dead)}", {"dead": len(dead)})
+        return self._status("muscles", OK, "every muscle has a live source", {})
+
+    def _recording_status(self):
+        r = self.recorder
+        if r is not None:
+            return self._status("recording", WARN if r.dropped else OK, f"recording to {r.path}", {"written": r.written, "dropped": r.dropped})
+        if self._record_error:
+            return self._status("recording", ERROR, self._record_error, {})
+        return self._status("recording", OK, "not recording", {})
+
+
+def _plain(value):
+    return list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else value
+
+
+def main(argv=None):
+    """Console entry point: emg_node [--executor events|single] --ros-args ..."""
+    argv = sys.argv if argv is None else argv
+    parser = argparse.ArgumentParser(prog="emg_node", description=__doc__.splitlines()[0])
+    parser.add_argument("--executor", choices=("events", "single"), default="events")
+    args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = EmgNode()
+        executor = rclpy.experimental.EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop:
+            executor.spin_once(timeout_sec=0.1)
+    except ParameterError as e:
+        print(f"emg_node: invalid parameters: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
