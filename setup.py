@@ -41,6 +41,7 @@ setup(
             "muscle_replay = muscle_ros.replay:main",
             "emg_node = muscle_ros.emg_node:main",
             "emg_replay = muscle_ros.emg_replay:main",
+            "muscle_emg_mvc = muscle_ros.emg_mvc:main",
         ],
     },
 )
