@@ -12,8 +12,9 @@ A message that does not fit is counted under its reason (EmgEngine.counts), neve
 """
 from __future__ import annotations
 
+import struct
+
 import numpy as np
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32MultiArray, Float64MultiArray
 
@@ -24,15 +25,38 @@ TYPE_NAMES = {"float32_multiarray": "std_msgs/msg/Float32MultiArray", "float64_m
               "joint_state": "sensor_msgs/msg/JointState"}
 
 
+DTYPES = {"float32_multiarray": np.dtype("<f4"), "float64_multiarray": np.dtype("<f8")}
+_U32 = struct.Struct("<I")
+
+
 class Malformed(ValueError):
     """A message that cannot be read as EMG; str() is the counted reason."""
 
 
-def multiarray_block(msg, n_channels: int) -> np.ndarray:
-    """[samples, channels] of a Float32/64MultiArray, or Malformed(reason)."""
-    data = np.asarray(msg.data, np.float64)
-    dims = [d.size for d in msg.layout.dim]
-    if msg.layout.data_offset != 0:
+def decode_multiarray(data: bytes, dtype: np.dtype) -> tuple[list, int, np.ndarray]:
+    """(dim sizes, data_offset, data) of a little-endian CDR Float32/64MultiArray (rclpy's
+    deserialize_message costs ~30 us a message; this, a few). Raises on bytes that do not fit."""
+    if data[:2] != b"\x00\x01":
+        raise ValueError("not little-endian CDR")
+    body, pos = memoryview(data)[4:], 0
+    (count,), pos = _U32.unpack_from(body, pos), pos + 4
+    sizes = []
+    for _ in range(count):
+        (length,) = _U32.unpack_from(body, pos)
+        pos = (pos + 4 + length + 3) & ~3
+        size, _stride = struct.unpack_from("<II", body, pos)
+        sizes.append(size)
+        pos += 8
+    (offset, n), pos = struct.unpack_from("<II", body, pos), pos + 8
+    pos = (pos + dtype.itemsize - 1) & ~(dtype.itemsize - 1)
+    if pos + n * dtype.itemsize > len(body):
+        raise ValueError("truncated")
+    return sizes, offset, np.frombuffer(body, dtype, n, pos).astype(np.float64)
+
+
+def multiarray_block(dims: list, data_offset: int, data: np.ndarray, n_channels: int) -> np.ndarray:
+    """[samples, channels] of a MultiArray's dim sizes, data_offset and data, or Malformed(reason)."""
+    if data_offset != 0:
         raise Malformed("data_offset")
     if len(dims) == 2 and dims[1] == n_channels and dims[0] * dims[1] == data.size and dims[0] > 0:
         return data.reshape(dims[0], n_channels)
@@ -49,7 +73,7 @@ def feed(engine, input_type: str, data: bytes, receive_ns: int) -> None:
             stamp = msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec
             engine.on_named_sample(msg.names, np.asarray(msg.position, np.float64), stamp or receive_ns, receive_ns)
         else:
-            block = multiarray_block(deserialize_message(data, INPUT_TYPES[input_type]), len(engine.config.channel_names))
+            block = multiarray_block(*decode_multiarray(data, DTYPES[input_type]), len(engine.config.channel_names))
             engine.on_block(block, receive_ns, receive_ns)
     except Malformed as e:
         engine.counts[str(e)] += 1

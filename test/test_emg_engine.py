@@ -1,15 +1,17 @@
 """EmgEngine without ROS: the sample clock (rate, drift, gaps), the stale rule, the stamp of the
 newest sample used, named samples, and every message layout accepted or counted as malformed."""
+import struct
+
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32MultiArray, Float64MultiArray, MultiArrayDimension
 
 from muscle_ros.core import ParameterError
 from muscle_ros.emg import emg_config
 from muscle_ros.emg.engine import EmgEngine, SampleClock
-from muscle_ros.emg_input import feed
+from muscle_ros.emg_input import DTYPES, decode_multiarray, feed
 from muscle_ros.emg_node_parameters import settings_and_config, snapshot
 
 CH = ["a", "b"]
@@ -37,12 +39,20 @@ def test_clock_counts_gaps_and_backward_stamps_and_excludes_them_from_the_rate()
     t, period = 0.0, 1 / 2148.0
     assert clock.measured_hz == 0.0 and clock.rate_hz == 2000.0  # not measured yet
     for k in range(5000):
-        t += period * (1 + (37 if k == 3000 else 0) + (1 if k % 500 == 7 else 0))  # one gap of 37, lost singles
+        t += period * (1 + (37 if k == 3000 else 0) + (1 if k % 500 == 250 else 0))  # a gap of 37, lost singles
         clock.add(1, int(t * 1e9), device_stamp=True)
     clock.add(1, int((t - 0.01) * 1e9), device_stamp=True)
     assert clock.gaps == 1 + 10 and clock.missing_samples == 37 + 10
     assert clock.backwards == 1
     assert clock.measured_hz == pytest.approx(2148.0, rel=1e-6)
+
+
+def test_clock_finds_a_device_far_slower_than_nominal():
+    """992.97 Hz samples with sample_rate 2000: the first intervals set the rate, no false gaps."""
+    clock = SampleClock(2000.0)
+    for k in range(1, 3000):
+        clock.add(1, int(k / 992.97 * 1e9), device_stamp=True)
+    assert clock.gaps == 0 and clock.measured_hz == pytest.approx(992.97, rel=1e-6)
 
 
 def test_excitation_is_stamped_with_the_newest_sample_used_and_goes_to_zero_when_stale():
@@ -120,3 +130,21 @@ def test_node_parameters_defaults_snapshot_round_trip_and_errors():
                        ({"record": {"compression": "gzip"}}, "record.compression")):
         with pytest.raises(ParameterError, match=match):
             settings_and_config({**params, **bad})
+
+
+@pytest.mark.parametrize("kind,cls", [("float32_multiarray", Float32MultiArray), ("float64_multiarray", Float64MultiArray)])
+def test_multiarray_decoder_equals_rclpy(kind, cls):
+    """Reference: rclpy's deserialize_message, over labels of every alignment and sizes 0-7."""
+    rng = np.random.default_rng(5)
+    for k in range(200):
+        m = cls(data=rng.normal(size=int(rng.integers(0, 8))).tolist())
+        m.layout.dim = [MultiArrayDimension(label="x" * int(rng.integers(0, 7)), size=int(rng.integers(0, 9)), stride=int(rng.integers(0, 99)))
+                        for _ in range(int(rng.integers(0, 3)))]
+        m.layout.data_offset = int(rng.integers(0, 2))
+        data = serialize_message(m)
+        ref = deserialize_message(data, cls)
+        sizes, offset, values = decode_multiarray(data, DTYPES[kind])
+        assert sizes == [d.size for d in ref.layout.dim] and offset == ref.layout.data_offset
+        np.testing.assert_array_equal(values, np.asarray(ref.data, np.float64))
+        with pytest.raises((ValueError, struct.error)):
+            decode_multiarray(data[:-1] if len(ref.data) else data[:6], DTYPES[kind])

@@ -16,7 +16,6 @@ from rclpy.serialization import deserialize_message
 
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.emg import EmgChain
-from muscle_ros.emg_input import multiarray_block
 from muscle_ros.emg_node_parameters import settings_and_config
 from muscle_ros.emg_replay import main as replay_main, replay
 
@@ -124,10 +123,10 @@ def test_float32_blocks_excitation_equals_the_chain_and_replays_bit_for_bit(ros)
     assert len(received) >= 0.9 * len(blocks)
     _, config = settings_and_config(p)
     chain = EmgChain(config)
-    chain.process(np.vstack([multiarray_block(m, 3) for m in received]))
+    chain.process(np.vstack([np.asarray(m.data, np.float64).reshape(-1, 3) for m in received]))
     np.testing.assert_array_equal(live[-1], chain.excitation)
     if len(received) == len(blocks):
-        np.testing.assert_array_equal(np.vstack([multiarray_block(m, 3) for m in received]), x.astype(np.float32))
+        np.testing.assert_array_equal(np.vstack([np.asarray(m.data, np.float64).reshape(-1, 3) for m in received]), x.astype(np.float32))
     r = replay(ros.tmp_path / "bag")
     assert len(r.tick_ns) > 100 and r.mismatches == 0
     assert np.any(r.excitation[:, 0] > 0.05)

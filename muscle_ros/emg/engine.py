@@ -21,7 +21,7 @@ MIN_RATE_SPAN_S = 1.0  # ... once they span at least this long
 # more than RECEIVE_JITTER_S too when it is stamped with the receive time (jitter of the transport).
 GAP_PERIODS = 0.5
 RECEIVE_JITTER_S = 0.002
-PERIOD_HISTORY = 64  # the expected sample period is the median of the last PERIOD_HISTORY blocks' (robust to lost ones)
+FIRST_INTERVALS = 8  # the first intervals are taken as they come (no gap test) for a first estimate of the rate
 
 
 class Tick(NamedTuple):
@@ -33,7 +33,8 @@ class Tick(NamedTuple):
 class SampleClock:
     """Measures the sample rate from block stamps (samples over time across the intervals of the
     last RATE_WINDOW_S that were not gaps), counts gaps (a block later than its samples account
-    for: samples lost on the way or at the device) and stamps that go backwards."""
+    for at that rate: samples lost on the way or at the device) and stamps that go backwards.
+    O(1) a block."""
 
     def __init__(self, nominal_hz: float):
         self.nominal_hz = nominal_hz
@@ -43,7 +44,6 @@ class SampleClock:
         self.missing_samples = 0  # estimated samples lost in gaps
         self.backwards = 0
         self.last_stamp_ns = None
-        self._periods = collections.deque(maxlen=PERIOD_HISTORY)  # [s] interval / samples of recent blocks
 
     @property
     def measured_hz(self) -> float:
@@ -71,10 +71,9 @@ class SampleClock:
         if interval < 0:
             self.backwards += 1
             return
-        self._periods.append(interval * 1e-9 / n)
-        period = float(np.median(self._periods)) if len(self._periods) >= 8 else 1.0 / self.nominal_hz
+        period = self._span_ns * 1e-9 / self._samples if self._samples else 1.0 / self.nominal_hz  # [s] of the window
         late = interval * 1e-9 - n * period
-        if late > max(GAP_PERIODS * period, 0.0 if device_stamp else RECEIVE_JITTER_S):
+        if len(self._window) >= FIRST_INTERVALS and late > max(GAP_PERIODS * period, 0.0 if device_stamp else RECEIVE_JITTER_S):
             self.gaps += 1
             self.missing_samples += int(round(late / period))
             return
