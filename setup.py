@@ -42,6 +42,7 @@ setup(
             "emg_node = muscle_ros.emg_node:main",
             "emg_replay = muscle_ros.emg_replay:main",
             "muscle_emg_mvc = muscle_ros.emg_mvc:main",
+            "muscle_emg_demo = muscle_ros.emg_demo:main",
         ],
     },
 )
