@@ -21,11 +21,11 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-zstandard</exec_depend>
   <exec_depend>python3-lz4</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>  <!-- EMG filter design at run time (emg_node) -->
   <!-- mcap (the Python MCAP library) is installed with pip: see README, "With a ROS installation". -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-scipy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -13,6 +13,7 @@ A script, not a test: it asserts nothing about timing.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shlex
 import sys
@@ -41,6 +42,7 @@ def main(argv=None):
     ap.add_argument("--rate", type=float, default=2000.0)
     ap.add_argument("--block", type=int, default=2)
     ap.add_argument("--calls", type=int, default=20000)
+    ap.add_argument("--json", help="also write the figures to this file")
     args = ap.parse_args(argv)
     names = [f"ch{i}" for i in range(args.channels)]
     cfg = emg_config({"sample_rate": args.rate, "decimation": args.block}, names, {c: {"mvc": 50.0} for c in names}, names,
@@ -64,6 +66,9 @@ def main(argv=None):
     print(f"| EmgChain.process (whole chain) | | {ours:.2f} |")
     print(f"| scipy.signal.sosfilt x2 + abs (filters only) | | {floor:.2f} |")
     print(f"ratio sosfilt / EmgChain: {floor / ours:.1f}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"chain_us": ours, "sosfilt_us": floor, "channels": args.channels, "rate_hz": args.rate, "block": args.block}, f)
 
 
 if __name__ == "__main__":

@@ -133,7 +133,8 @@ def main(argv=None):
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     n = args.channels
-    os.environ.update(ROS_DOMAIN_ID=str(90 + os.getpid() % 10), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")  # this process too
+    os.environ.setdefault("ROS_DOMAIN_ID", str(90 + os.getpid() % 10))  # this process too
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as tmp:
         names = [f"ch{i}" for i in range(n)]
