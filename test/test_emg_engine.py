@@ -39,7 +39,7 @@ def test_clock_counts_gaps_and_backward_stamps_and_excludes_them_from_the_rate()
     t, period = 0.0, 1 / 2148.0
     assert clock.measured_hz == 0.0 and clock.rate_hz == 2000.0  # not measured yet
     for k in range(5000):
-        t += period * (1 + (37 if k == 3000 else 0) + (1 if k % 500 == 250 else 0))  # a gap of 37, lost singles
+        t += period * (1 + (37 if k == 3000 else 0) + (1 if k % 500 == 3 else 0))  # a gap of 37, lost singles (from the start)
         clock.add(1, int(t * 1e9), device_stamp=True)
     clock.add(1, int((t - 0.01) * 1e9), device_stamp=True)
     assert clock.gaps == 1 + 10 and clock.missing_samples == 37 + 10

@@ -8,6 +8,7 @@ recorded order reproduces every published excitation bit for bit.
 from __future__ import annotations
 
 import collections
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -21,7 +22,7 @@ MIN_RATE_SPAN_S = 1.0  # ... once they span at least this long
 # more than RECEIVE_JITTER_S too when it is stamped with the receive time (jitter of the transport).
 GAP_PERIODS = 0.5
 RECEIVE_JITTER_S = 0.002
-FIRST_INTERVALS = 8  # the first intervals are taken as they come (no gap test) for a first estimate of the rate
+FIRST_INTERVALS = 8  # receive-stamped: the first intervals are taken as they come, for a first estimate of the rate
 
 
 class Tick(NamedTuple):
@@ -33,8 +34,10 @@ class Tick(NamedTuple):
 class SampleClock:
     """Measures the sample rate from block stamps (samples over time across the intervals of the
     last RATE_WINDOW_S that were not gaps), counts gaps (a block later than its samples account
-    for at that rate: samples lost on the way or at the device) and stamps that go backwards.
-    O(1) a block."""
+    for: samples lost on the way or at the device) and stamps that go backwards. The expected
+    period is the shortest seen per sample for device stamps (which lost samples cannot bias; a
+    device whose stamps jitter by more than half a period would show false gaps), the window's
+    mean for receive stamps. O(1) a block."""
 
     def __init__(self, nominal_hz: float):
         self.nominal_hz = nominal_hz
@@ -44,6 +47,7 @@ class SampleClock:
         self.missing_samples = 0  # estimated samples lost in gaps
         self.backwards = 0
         self.last_stamp_ns = None
+        self._shortest = math.inf  # [s] shortest interval per sample of device-stamped blocks
 
     @property
     def measured_hz(self) -> float:
@@ -71,9 +75,14 @@ class SampleClock:
         if interval < 0:
             self.backwards += 1
             return
-        period = self._span_ns * 1e-9 / self._samples if self._samples else 1.0 / self.nominal_hz  # [s] of the window
+        if device_stamp:  # exact stamps: lost samples only lengthen intervals, so the shortest is the period
+            self._shortest = min(self._shortest, interval * 1e-9 / n) if interval > 0 else self._shortest
+            period, test = self._shortest, interval > 0
+        else:  # jittered receive times: the window's mean period, once it has a few intervals
+            period = self._span_ns * 1e-9 / self._samples if self._samples else 1.0 / self.nominal_hz
+            test = len(self._window) >= FIRST_INTERVALS
         late = interval * 1e-9 - n * period
-        if len(self._window) >= FIRST_INTERVALS and late > max(GAP_PERIODS * period, 0.0 if device_stamp else RECEIVE_JITTER_S):
+        if test and late > max(GAP_PERIODS * period, 0.0 if device_stamp else RECEIVE_JITTER_S):
             self.gaps += 1
             self.missing_samples += int(round(late / period))
             return
