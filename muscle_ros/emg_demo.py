@@ -40,7 +40,7 @@ def _script(name):
     return [str(path)] if path.exists() else [sys.executable, "-m", f"muscle_ros.{name.replace('muscle_', '')}"]
 
 
-def run(out: Path, duration: float) -> dict:
+def run(out: Path, duration: float, trial: Path = TRIAL) -> dict:
     """Run the two nodes on the trial; return the received series and the bag paths."""
     emg_params = yaml.safe_load(shipped_config("emg_example.yaml").read_text())
     p = emg_params["/**"]["ros__parameters"]
@@ -49,7 +49,9 @@ def run(out: Path, duration: float) -> dict:
     muscle_file = shipped_config("example_two_muscles.yaml")
     muscles = load_muscles(muscle_file)
     lengths = MuscleBank(muscles).nominal_length()
-    raw = np.loadtxt(TRIAL, delimiter=",", skiprows=1)
+    if not trial.exists():
+        raise FileNotFoundError(f"{trial}: the walking trial (raw_emg.csv of test/data/emg in a checkout); give it with --trial")
+    raw = np.loadtxt(trial, delimiter=",", skiprows=1)
     x = raw[: int(duration * 1000), [COLUMNS[c] for c in p["channel_names"]]].astype(np.float32)
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     procs = [subprocess.Popen(["timeout", "-k", "5", str(duration + 120), *_script("emg_node"), "--ros-args", "--params-file",
@@ -132,11 +134,16 @@ def main(argv=None):
     ap.add_argument("--out", help="directory for the parameter files and the two bags (default: a temporary one)")
     ap.add_argument("--duration", type=float, default=6.0, help="seconds of the trial to play (at most 7.6)")
     ap.add_argument("--plot", help="write the figure here (needs matplotlib)")
+    ap.add_argument("--trial", type=Path, default=TRIAL, help="the walking trial's raw_emg.csv (default: the checkout's test/data/emg)")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(args.out or tmp)
         out.mkdir(parents=True, exist_ok=True)
-        result = run(out, min(args.duration, 7.6))
+        try:
+            result = run(out, min(args.duration, 7.6), args.trial)
+        except (OSError, RuntimeError) as e:
+            print(f"muscle_emg_demo: {e}", file=sys.stderr)
+            return 2
         replays = [subprocess.run([*_script("emg_replay"), str(out / "emg_bag"), "--verify"], capture_output=True, text=True),
                    subprocess.run([*_script("muscle_replay"), str(out / "muscle_bag"), "--verify"], capture_output=True, text=True)]
         for r in replays:
