@@ -9,7 +9,7 @@ from scipy import signal
 
 from muscle_ros.core import ParameterError
 from muscle_ros.emg.chain import _excitations
-from muscle_ros.emg import NONFINITE, SATURATED, SILENT, EmgChain, emg_config, neural_coefficients, offline_envelope, shape_factor
+from muscle_ros.emg import NONFINITE, SATURATED, SILENT, EmgChain, emg_config, neural_coefficients, offline_envelope, offline_excitation, shape_factor
 
 DATA = Path(__file__).parent / "data" / "emg"
 
@@ -126,7 +126,7 @@ def test_neural_filter_step_settles_at_one_without_overshoot(c1, c2):
     assert np.all(np.diff(u) >= -1e-15)  # monotone: no overshoot, no ringing
     assert u.max() <= 1 + 1e-12
     assert abs(u[-1] - 1) < 1e-9
-    # The recurrence itself: u(t) = alpha e - b1 u(t-1) - b2 u(t-2) (Lloyd & Besier 2003 eq. 2).
+    # The recurrence itself: u(t) = alpha e - b1 u(t-1) - b2 u(t-2) (Lloyd & Besier 2003).
     np.testing.assert_allclose(u[2:], alpha - b1 * u[1:-1] - b2 * u[:-2], atol=1e-15)
 
 
@@ -235,3 +235,19 @@ def test_bad_mvc_and_names_are_rejected():
         emg_config({}, ["a", "a"], {}, ["m"], {})
     with pytest.raises(ParameterError, match="channels.b: unknown"):
         emg_config({}, ["a"], {"b": {"mvc": 1.0}}, ["m"], {})
+
+
+def test_offline_excitation_is_the_zero_phase_envelope_through_the_causal_excitation_stage():
+    """Reference: offline_envelope decimated, / MVC, then scipy.signal.lfilter([alpha], [1, b1, b2])
+    (the neural filter's transfer function) delayed by d; no clamping in the signal's range."""
+    names, _, x = load_raw()
+    x = x[:, :2]
+    cfg = emg_config({"sample_rate": 1000.0, "decimation": 4}, names[:2], {c: {"mvc": 500.0} for c in names[:2]}, ["m"],
+                     {"m": {"emg_channels": [names[0]], "c1": -0.6, "c2": -0.3, "electromechanical_delay": 5}})
+    out = offline_excitation(x, cfg)
+    env = offline_envelope(x, cfg)[3::4, 0] / 500.0
+    assert 0.05 < env.max() < 1 and env.min() >= 0  # inside the clamp
+    alpha, b1, b2 = neural_coefficients(-0.6, -0.3)
+    expected = signal.lfilter([alpha], [1.0, b1, b2], np.concatenate([np.zeros(5), env[:-5]]))
+    np.testing.assert_allclose(out[:, 0], expected, atol=1e-14)
+    assert out.shape == (len(x) // 4, 1)

@@ -5,12 +5,12 @@ rectification, Butterworth low-pass (the envelope). Then decimation (every `deci
 envelope sample: only after the low-pass, so nothing aliases), normalisation by the channel's MVC
 and clamping to [0, 1]. Per muscle, at the excitation rate: the weighted sum of its channels (or
 its constant), clamped to [0, 1]; the electromechanical delay d; the CEINMS second-order neural
-filter (Lloyd & Besier 2003, eq. 2-3; CEINMS ExponentialActivation)
+filter (Lloyd & Besier 2003; CEINMS ExponentialActivation)
 
     u(t) = alpha e(t - d) - beta1 u(t - 1) - beta2 u(t - 2),
     beta1 = C1 + C2,  beta2 = C1 C2,  alpha = 1 + beta1 + beta2  (unity gain at DC),
 
-and the shape factor (Lloyd & Besier 2003, eq. 4) (e^(A u) - 1) / (e^A - 1), A in (-3, 0).
+and the shape factor (Lloyd & Besier 2003) (e^(A u) - 1) / (e^A - 1), A in (-3, 0).
 
 Safety, per channel: a non-finite sample is replaced by the channel's last finite value; a
 non-finite or saturated (|x| >= adc_range) sample marks the channel dead until silence_timeout
