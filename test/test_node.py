@@ -231,10 +231,12 @@ def test_stale_inputs_relax_the_force_and_are_reported(ros):
     high = d.run(0.5, ["simple"], [1.0], [0.3], [0.0]).effort[0]
     assert high > 0.9 * 500.0
     # excitation stops, lengths continue: excitation is taken as 0 and the force relaxes
-    d.run(1.2, ["simple"], None, [0.3], [0.0])
-    # a -> min_activation at the deactivation rate (tau_deact / (0.5 + 1.5 a), 0.097 s near a = 0.01)
-    assert d.forces[-1].effort[0] == pytest.approx(0.01 * 500.0, rel=1e-2)
     lengths_only = lambda: d.send(["simple"], None, [0.3], [0.0])  # noqa: E731
+    # a -> min_activation at the deactivation rate (tau_deact / (0.5 + 1.5 a), 0.097 s near a = 0.01):
+    # within 1 % after ~1 s of node time (waited for, not slept: a loaded machine delivers late)
+    d.run(1.2, ["simple"], None, [0.3], [0.0])
+    ros.spin_until(lambda: (lengths_only(), d.forces[-1].effort[0] < 1.01 * 0.01 * 500.0)[1], timeout_s=10.0, what="force relaxed")
+    assert d.forces[-1].effort[0] == pytest.approx(0.01 * 500.0, rel=1e-2)
     d.wait_status("inputs", DiagnosticStatus.WARN, lengths_only)
     # lengths stop too: ERROR; both come back: OK again, without a reset
     d.wait_status("inputs", DiagnosticStatus.ERROR)
