@@ -37,6 +37,7 @@ setup(
             "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
+            "muscle_bag = muscle_ros.bag_tool:main",
         ],
     },
 )

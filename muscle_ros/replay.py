@@ -110,6 +110,9 @@ def open_bag(path) -> BagReader:
             raise ReplayError(str(e)) from e
     for w in caught:
         print(f"{PROG}: warning: {w.message}", file=sys.stderr)
+    if caught:
+        print(f"{PROG}: the bag was not closed (its recorder killed?): `muscle_bag recover {path}` makes it a complete "
+              "rosbag2 bag that every reader opens", file=sys.stderr)
     return reader
 
 

@@ -90,14 +90,55 @@ class _FileInfo:
         }
 
 
+def topic_metadata(name: str, type_name: str, qos: list[dict], type_description_hash: str) -> dict:
+    """One ``topic_metadata`` entry of ``metadata.yaml``."""
+    return {"name": name, "type": type_name, "serialization_format": "cdr", "offered_qos_profiles": qos,
+            "type_description_hash": type_description_hash}
+
+
+def bag_information(topics: Sequence[tuple[dict, int]], files: Sequence[_FileInfo], ros_distro: str) -> dict:
+    """The ``rosbag2_bagfile_information`` of ``(topic_metadata, message count)`` and the files."""
+    starts = [f.start for f in files if f.start is not None]
+    start = min(starts) if starts else 0
+    end = max((f.end for f in files if f.start is not None), default=0)
+    return {
+        "version": METADATA_VERSION,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": end - start},
+        "starting_time": {"nanoseconds_since_epoch": start},
+        "message_count": sum(count for _, count in topics),
+        "topics_with_message_count": [{"topic_metadata": meta, "message_count": count} for meta, count in topics],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [f.path for f in files],
+        "files": [f.as_dict() for f in files],
+        "custom_data": None,
+        "ros_distro": ros_distro,
+    }
+
+
+def write_metadata_yaml(directory: Path, info: dict) -> None:
+    """Write ``directory/metadata.yaml`` atomically (a temporary file, fsync'ed, renamed)."""
+    tmp = directory / "metadata.yaml.tmp"
+    with open(tmp, "w", encoding="utf-8") as file:
+        yaml.safe_dump({"rosbag2_bagfile_information": info}, file, sort_keys=False)
+        file.flush()
+        os.fsync(file.fileno())
+    os.replace(tmp, directory / "metadata.yaml")
+
+
 class BagWriter:
     """Write a rosbag2 bag directory (or, with ``bare=True``, a single ``.mcap`` file).
 
     ``path`` is the bag directory to create (it must not exist or be empty) or, if ``bare``,
     the file.  ``compression`` is ``"none"``, ``"zstd"`` or ``"lz4"``; ``chunk_size`` the
-    uncompressed size at which a chunk is finalised; ``max_file_size`` (bytes, 0 for no
-    limit, directory bags only) starts a new ``_N.mcap`` file once exceeded.  I/O errors
-    (``OSError``) propagate.  Use as a context manager or call :meth:`close`.
+    uncompressed size at which a chunk is finalised.  Directory bags only, as rosbag2's
+    ``--max-bag-size`` and ``--max-bag-duration`` (0 for no limit): ``max_file_size`` [bytes]
+    starts a new ``_N.mcap`` file after the write that makes the file reach it (a file exceeds
+    it by at most the chunk being written and the summary), ``max_duration`` [s] before the
+    message that is that much later than the file's first.  Each split file is complete on its
+    own: its schemas, channels, metadata records and summary.  I/O errors (``OSError``)
+    propagate.  Use as a context manager or call :meth:`close`.
     """
 
     def __init__(
@@ -108,22 +149,27 @@ class BagWriter:
         chunk_size: int = 1 << 20,
         bare: bool = False,
         max_file_size: int = 0,
+        max_duration: float = 0.0,
         ros_distro: str | None = None,
     ):
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, not {compression!r}")
-        if bare and max_file_size:
+        if bare and (max_file_size or max_duration):
             raise ValueError("a bare .mcap file cannot be split")
+        if max_file_size < 0 or not 0 <= max_duration < float("inf"):
+            raise ValueError(f"max_file_size = {max_file_size!r} and max_duration = {max_duration!r} must be >= 0 (0: no limit)")
         self.path = Path(path)
         self.bare = bare
         self.compression = compression
         self.chunk_size = chunk_size
         self.max_file_size = max_file_size
+        self._max_duration_ns = round(max_duration * 1e9)
         self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO", "jazzy")
         self._topics: dict[str, _Topic] = {}
         self._files: list[_FileInfo] = []
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
+        self._metadata: list[tuple[str, dict[str, str]]] = []
         self._stream = None
         self._mcap: Writer | None = None
         if not bare:
@@ -160,6 +206,9 @@ class BagWriter:
         entry = self._topics.get(topic)
         if entry is None:
             raise KeyError(f"unknown topic {topic!r}: call add_topic first")
+        start = self._files[-1].start
+        if self._max_duration_ns and start is not None and log_time_ns - start >= self._max_duration_ns:
+            self.split()
         self._mcap.add_message(
             self._channels[topic],
             log_time_ns,
@@ -176,10 +225,13 @@ class BagWriter:
             self.split()
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
-        """Write an MCAP Metadata record (e.g. the node's parameter set) to the current file."""
+        """Write an MCAP Metadata record (e.g. the node's parameter set) to the current file and
+        to every split file after it."""
         if name == "rosbag2":
             raise ValueError("the 'rosbag2' metadata record is written by the writer itself")
-        self._mcap.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+        record = (name, {str(k): str(v) for k, v in data.items()})
+        self._metadata.append(record)
+        self._mcap.add_metadata(*record)
 
     def flush(self) -> None:
         """Finalise the open chunk and hand everything written so far to the OS."""
@@ -193,6 +245,8 @@ class BagWriter:
         self._open_file()
         for entry in self._topics.values():
             self._register(entry)
+        for record in self._metadata:
+            self._mcap.add_metadata(*record)
 
     def close(self) -> None:
         """Finish the open file and write ``metadata.yaml`` (directory bags)."""
@@ -203,42 +257,13 @@ class BagWriter:
         finally:
             self._mcap = None
         if not self.bare:
-            text = yaml.safe_dump({"rosbag2_bagfile_information": self.bag_info()}, sort_keys=False)
-            tmp = self.path / "metadata.yaml.tmp"
-            tmp.write_text(text, encoding="utf-8")
-            os.replace(tmp, self.path / "metadata.yaml")
+            write_metadata_yaml(self.path, self.bag_info())
 
     def bag_info(self) -> dict:
         """Return the rosbag2 bag metadata (the content of ``metadata.yaml``) so far."""
-        starts = [f.start for f in self._files if f.start is not None]
-        start = min(starts) if starts else 0
-        end = max((f.end for f in self._files if f.start is not None), default=0)
-        return {
-            "version": METADATA_VERSION,
-            "storage_identifier": "mcap",
-            "duration": {"nanoseconds": end - start},
-            "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": self.message_count,
-            "topics_with_message_count": [
-                {
-                    "topic_metadata": {
-                        "name": t.name,
-                        "type": t.type,
-                        "serialization_format": "cdr",
-                        "offered_qos_profiles": [asdict(q) for q in t.qos],
-                        "type_description_hash": type_hash(t.type),
-                    },
-                    "message_count": t.count,
-                }
-                for t in self._topics.values()
-            ],
-            "compression_format": "",
-            "compression_mode": "",
-            "relative_file_paths": [f.path for f in self._files],
-            "files": [f.as_dict() for f in self._files],
-            "custom_data": None,
-            "ros_distro": self.ros_distro,
-        }
+        topics = [(topic_metadata(t.name, t.type, [asdict(q) for q in t.qos], type_hash(t.type)), t.count)
+                  for t in self._topics.values()]
+        return bag_information(topics, self._files, self.ros_distro)
 
     def __enter__(self) -> "BagWriter":
         return self
