@@ -83,6 +83,8 @@ def recover_text(path: Path) -> str:
     if result.rewritten:
         lines.append(f"{path}: rewrote {', '.join(result.rewritten)} with summary, indexes and footer "
                      f"({result.dropped_bytes} trailing bytes of incomplete records dropped)")
+    if result.removed:
+        lines.append(f"{path}: removed {', '.join(result.removed)} (empty: no complete record)")
     if not result.state.bare:
         lines.append(f"{path}: wrote metadata.yaml")
     lines.append(f"{path}: recovered: a complete rosbag2 bag with {result.messages} messages")

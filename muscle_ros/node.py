@@ -228,7 +228,8 @@ class MuscleNode(Node):
                   CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
         self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(),
                                      parameter_snapshot(self.settings, self.engine, self.get_parameter("use_sim_time").value),
-                                     compression=self.settings["record.compression"])
+                                     compression=self.settings["record.compression"],
+                                     max_file_size=self.settings["record.max_file_size"], max_duration=self.settings["record.max_duration"])
         if self.recorder.status == "failed":
             self._record_error = f"recording to {target} failed: {self.recorder.error}"
             self.get_logger().error(self._record_error)

@@ -21,6 +21,8 @@ NODE_PARAMETERS = {
     "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
     "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),
     "record.compression": ("zstd", False, "chunk compression of recordings: none, zstd or lz4"),
+    "record.max_file_size": (0, False, "split a recording into <name>_N.mcap files of about this size [bytes] (0 = unlimited; next recording)"),
+    "record.max_duration": (0.0, False, "split a recording into <name>_N.mcap files of this duration [s] (0 = unlimited; next recording)"),
 }
 RATE_LIMITS = (1.0, 10000.0)  # [Hz]
 COMPRESSIONS = ("none", "zstd", "lz4")
@@ -78,6 +80,15 @@ def check_node_value(name: str, value):
         if value not in COMPRESSIONS:
             raise ParameterError(f"record.compression = {value!r} is not one of {list(COMPRESSIONS)}")
         return value
+    if name == "record.max_file_size":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ParameterError(f"record.max_file_size = {value!r} [bytes] must be an integer >= 0 (0 = unlimited)")
+        return value
+    if name == "record.max_duration":
+        v = _number(name, value)
+        if not 0.0 <= v < math.inf:
+            raise ParameterError(f"record.max_duration = {value!r} [s] must be in [0, inf) (0 = unlimited)")
+        return v
     if name == "record.path":
         if not isinstance(value, str):
             raise ParameterError(f"record.path = {value!r} must be a string")

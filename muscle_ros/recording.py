@@ -108,12 +108,14 @@ class NodeRecorder:
     CONTROL_ROLE. Never raises; failures show in `status` and `error`.
     """
 
-    def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0):
+    def __init__(self, path, topics: dict, node_name: str, parameters: dict, compression: str = "zstd", flush_period: float = 1.0,
+                 max_file_size: int = 0, max_duration: float = 0.0):
         self.topics = dict(topics)
         metadata = {METADATA_NAME: recording_metadata(node_name, parameters, self.topics)}
         self.path = path
         self._sequence = itertools.count()
-        self._recorder = Recorder(path, topic_types(self.topics), compression=compression, flush_period=flush_period, metadata=metadata)
+        self._recorder = Recorder(path, topic_types(self.topics), compression=compression, flush_period=flush_period, metadata=metadata,
+                                  max_file_size=max_file_size, max_duration=max_duration)
 
     @property
     def status(self) -> str:

@@ -127,6 +127,21 @@ def test_a_split_bag_rewrites_only_its_unfinished_file(tmp_path):
     assert sum(third_party_counts(bag).values()) == len(before)
 
 
+@pytest.mark.parametrize("empty", [b"", b"\x89MC", b"\x89MCAP0\r\n\x01\x00"])
+def test_an_empty_split_file_is_removed(tmp_path, empty):
+    """A split file the recorder had just opened (nothing, part of the magic, a partial header) holds no record."""
+    bag = write_bag(tmp_path / "bag", n=1500, max_file_size=60_000)
+    files = bag_files(bag)
+    (bag / "metadata.yaml").unlink()
+    opened = bag / f"bag_{len(files)}.mcap"
+    opened.write_bytes(empty)
+    before = messages(bag)
+    result = recover(bag)
+    assert result.removed == [opened.name] and not opened.exists()
+    assert messages(bag) == before and inspect(bag).complete
+    assert sum(third_party_counts(bag).values()) == len(before)
+
+
 def test_the_original_is_kept_when_the_new_file_does_not_read_back(tmp_path, monkeypatch):
     bag = write_bag(tmp_path / "bag")
     crash(bag, 50_000)

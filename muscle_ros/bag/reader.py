@@ -211,6 +211,16 @@ def _split_index(path: Path) -> tuple[int, str]:
     return (int(match[1]) if match else -1, path.name)
 
 
+def _just_opened(path: Path) -> bool:
+    """Whether ``path`` holds no more than the start of the MCAP magic."""
+    try:
+        with open(path, "rb") as file:
+            head = file.read(len(MAGIC))
+    except OSError:
+        return False
+    return len(head) < len(MAGIC) and MAGIC.startswith(head)
+
+
 class BagReader:
     """Open a rosbag2 bag directory or a bare ``.mcap`` file for reading.
 
@@ -250,7 +260,10 @@ class BagReader:
             if not files:
                 raise BagError(f"{self.path}: neither metadata.yaml nor .mcap files found")
             self._warn(f"{metadata}: missing (bag not closed?); reading {len(files)} .mcap file(s)")
-            return files
+            opened = [f for f in files[1:] if _just_opened(f)]  # a split file the recorder had only opened
+            for file in opened:
+                self._warn(f"{file}: empty ({file.stat().st_size} bytes): skipped")
+            return [f for f in files if f not in opened]
         try:
             self.bag_info = yaml.safe_load(metadata.read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
             names = [Path(p).name for p in self.bag_info["relative_file_paths"]]

@@ -34,8 +34,8 @@ class Recorder:
     """Record messages to a rosbag2 bag from a background thread.
 
     ``topics`` maps each topic name to its type (e.g. ``"sensor_msgs/msg/JointState"``) or
-    to a ``(type, qos)`` pair.  ``compression``, ``chunk_size``, ``bare`` and
-    ``max_file_size`` are passed to :class:`BagWriter`; ``metadata`` maps record names to
+    to a ``(type, qos)`` pair.  ``compression``, ``chunk_size``, ``bare``, ``max_file_size``
+    and ``max_duration`` are passed to :class:`BagWriter`; ``metadata`` maps record names to
     key-value dicts written as MCAP Metadata records at the start (e.g. the parameter set).
     ``queue_size`` bounds the messages waiting for the writer thread.
     """
@@ -51,6 +51,7 @@ class Recorder:
         chunk_size: int = 1 << 20,
         bare: bool = False,
         max_file_size: int = 0,
+        max_duration: float = 0.0,
         metadata: Mapping[str, Mapping[str, str]] | None = None,
     ):
         self.flush_period = flush_period
@@ -67,7 +68,8 @@ class Recorder:
         self._writer: BagWriter | None = None
         try:
             self._writer = BagWriter(
-                path, compression=compression, chunk_size=chunk_size, bare=bare, max_file_size=max_file_size
+                path, compression=compression, chunk_size=chunk_size, bare=bare, max_file_size=max_file_size,
+                max_duration=max_duration,
             )
             for topic, spec in topics.items():
                 type_name, qos = (spec, Qos()) if isinstance(spec, str) else spec

@@ -3,14 +3,15 @@
 A recorder killed mid-run (SIGKILL, power cut) leaves MCAP files without summary or footer and a
 bag directory without ``metadata.yaml``; most readers refuse both.  :func:`recover` rewrites each
 unfinished file (:func:`~muscle_ros.bag.rewrite.copy_file`: every record up to the last complete
-one, with chunk and message indexes, a summary, a footer and a rebuilt ``rosbag2`` metadata record)
-and writes ``metadata.yaml`` with the real message counts, durations, files and topics (their QoS
-and type hashes from the channels).  Every other metadata record (``muscle_ros``'s parameter set)
-is kept as it was.  Safety: each new file is written beside the original
-(``<file>.recover.tmp``), fsync'ed and read back whole (every chunk decompressed, CRCs checked,
-every message counted) before it replaces the original with one atomic rename; ``metadata.yaml``
-is written last, also by rename.  An interrupted recovery leaves a bag that is still readable,
-and running it again finishes it.  A complete bag is left alone.
+one, with chunk and message indexes, a summary, a footer and a rebuilt ``rosbag2`` metadata record),
+removes a file that holds no complete record (a split file the recorder had just opened), and
+writes ``metadata.yaml`` with the real message counts, durations, files and topics (their QoS and
+type hashes from the channels).  Every other metadata record (``muscle_ros``'s parameter set) is
+kept as it was.  Safety: each new file is written beside the original (``<file>.recover.tmp``),
+fsync'ed and read back whole (every chunk decompressed, CRCs checked, every message counted)
+before it replaces the original with one atomic rename; ``metadata.yaml`` is written last, also by
+rename.  An interrupted recovery leaves a bag that is still readable, and running it again
+finishes it.  A complete bag is left alone.
 """
 from __future__ import annotations
 
@@ -40,6 +41,11 @@ class FileState:
     end: int
     """The end of its last complete record [bytes]."""
 
+    @property
+    def empty(self) -> bool:
+        """It holds no complete record (a recorder killed just after opening it)."""
+        return not self.complete and self.end <= len(MAGIC)
+
 
 @dataclass
 class BagState:
@@ -57,7 +63,8 @@ class BagState:
 
     def problems(self) -> list[str]:
         """Why the bag is not complete, one line each."""
-        lines = [f"{f.path.name}: unfinished (no footer or summary; {f.size - f.end} trailing bytes of an incomplete record)"
+        lines = [f"{f.path.name}: empty ({f.size} bytes, no complete record): to be removed" if f.empty else
+                 f"{f.path.name}: unfinished (no footer or summary; {f.size - f.end} trailing bytes of an incomplete record)"
                  for f in self.files if not f.complete]
         if not self.bare and not self.metadata_ok:
             lines.append("metadata.yaml: " + ("missing" if not (self.path / "metadata.yaml").exists()
@@ -74,6 +81,8 @@ class Recovery:
     """What was wrong (:meth:`BagState.problems` before recovery)."""
     rewritten: list[str] = field(default_factory=list)
     """Names of the files rewritten."""
+    removed: list[str] = field(default_factory=list)
+    """Names of the empty files removed (they held no record)."""
     messages: int = 0
     """Messages in the recovered bag."""
     dropped_bytes: int = 0
@@ -83,7 +92,10 @@ class Recovery:
 def _file_state(path: Path) -> FileState:
     size = path.stat().st_size
     with open(path, "rb") as file:
-        if size < len(MAGIC) or file.read(len(MAGIC)) != MAGIC:
+        head = file.read(len(MAGIC))
+        if size < len(MAGIC) and MAGIC.startswith(head):
+            return FileState(path, size, False, len(MAGIC))  # empty: opened, killed before anything was written
+        if head != MAGIC:
             raise BagError(f"{path}: not an MCAP file: not touched")
         end, footer = _complete_end(file, size)
         complete = False
@@ -206,9 +218,13 @@ def recover(path) -> Recovery:
     summaries = {f.path: _summary(f.path) for f in state.files if f.complete}
     distros = [s[4] for s in summaries.values() if s[4]]
     rebuilt = _Rebuilt(distros[0] if distros else os.environ.get("ROS_DISTRO", "jazzy"))
+    if state.bare and state.files[0].empty:
+        raise BagError(f"{state.path}: empty: no MCAP record to recover")
     for file in state.files:
         if file.complete:
             rebuilt.add(file.path.name, *summaries[file.path][:4])
+            continue
+        if file.empty:
             continue
         tmp = file.path.with_name(file.path.name + TMP_SUFFIX)
 
@@ -231,6 +247,10 @@ def recover(path) -> Recovery:
         result.dropped_bytes += file.size - file.end
     if not state.bare:
         write_metadata_yaml(state.path, rebuilt.info())
+        for file in state.files:
+            if file.empty:
+                file.path.unlink()
+                result.removed.append(file.path.name)
         _fsync_directory(state.path)
     with warnings.catch_warnings():
         warnings.simplefilter("error", BagWarning)
