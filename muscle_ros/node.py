@@ -30,6 +30,7 @@ from .core.params import ALL_NAMES, validate_muscle
 from .engine import NEVER, Engine
 from .recording import CONTROL_ROLE, DETAIL_ROLES, NodeRecorder, encode_outputs, output_arrays, parameter_snapshot, stamp_ns
 from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
+from .record_root import confine, resolve_root
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
 # Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
@@ -104,7 +105,9 @@ class MuscleNode(Node):
         self.create_service(SetBool, "~/record", self._on_record)
         self.recorder = None
         self._record_error = ""
+        self.record_root = resolve_root(self.settings["record.root"])
         if self.settings["record.path"]:
+            confine(self.record_root, self.settings["record.path"])  # a path outside the root stops the start
             self._start_recording(self.settings["record.path"])
 
         self.timing = TimingStats()
@@ -146,7 +149,8 @@ class MuscleNode(Node):
         try:
             path = values.get("record.path")
             if isinstance(path, str) and path and path != previous["record.path"]:
-                created = _claim_recording_directory(path)  # a path that cannot be created is refused here
+                # a path outside record.root, or that cannot be created, is refused here
+                created = _claim_recording_directory(confine(self.record_root, path))
             applied = apply_changes(self.engine, self.settings, values)
         except ParameterError as e:
             if created is not None:
@@ -218,10 +222,17 @@ class MuscleNode(Node):
 
     # ---- recording ------------------------------------------------------------------------
     def _start_recording(self, path) -> str:
-        """Start recording to `path` (or `path`_N when a bag is already there); return the path."""
-        target, n = Path(path), 1
-        while target.exists() and (not target.is_dir() or any(target.iterdir())):
-            target, n = Path(f"{path}_{n}"), n + 1
+        """Start recording to `path` under record.root (or `path`_N when a bag is already there); return
+        the path, or "" with the reason in _record_error."""
+        try:
+            base = target = confine(self.record_root, path)
+            n = 1
+            while target.exists() and (not target.is_dir() or any(target.iterdir())):
+                target, n = confine(self.record_root, str(base.with_name(f"{base.name}_{n}"))), n + 1
+        except ParameterError as e:
+            self._record_error = f"recording not started: {e}"
+            self.get_logger().error(self._record_error)
+            return ""
         topics = {self.settings["input_mode"]: self.sub_drive.topic_name, "musculotendon_state": self.sub_lengths.topic_name,
                   "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
                   **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
@@ -354,16 +365,15 @@ def _plain(value):
     return list(value) if isinstance(value, (list, tuple)) or hasattr(value, "tolist") else value
 
 
-def _claim_recording_directory(path: str):
-    """Create the bag directory `path` if needed (ParameterError with the OS's reason if it cannot
-    be); return it if this call created it (empty), else None."""
-    target = Path(path)
+def _claim_recording_directory(target: Path):
+    """Create the bag directory `target` (confined under record.root) if needed (ParameterError with
+    the OS's reason if it cannot be); return it if this call created it (empty), else None."""
     if target.is_dir():
         return None
     try:
         target.mkdir(parents=True)
     except OSError as e:
-        raise ParameterError(f"record.path = {path!r}: cannot create it ({type(e).__name__}: {e.strerror or e})") from e
+        raise ParameterError(f"record.path = {str(target)!r}: cannot create it ({type(e).__name__}: {e.strerror or e})") from e
     return target
 
 

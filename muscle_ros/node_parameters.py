@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from .core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError
+from .record_root import default_root
 
 # name: (default, read_only, description). read_only ones are fixed at start-up.
 NODE_PARAMETERS = {
@@ -19,7 +20,8 @@ NODE_PARAMETERS = {
     "publish_details": (True, False, "also publish muscle_activation, pennation_angle, active_fiber_force, passive_fiber_force"),
     "diagnostics_period": (1.0, True, "period [s] of /diagnostics"),
     "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
-    "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),
+    "record.root": (default_root(), True, "directory every recording must be under (record.path outside it is refused)"),
+    "record.path": ("", False, "bag directory to record to, under record.root ('' = not recording); also ~/record"),
     "record.compression": ("zstd", False, "chunk compression of recordings: none, zstd or lz4"),
     "record.max_file_size": (0, False, "split a recording into <name>_N.mcap files of about this size [bytes] (0 = unlimited; next recording)"),
     "record.max_duration": (0.0, False, "split a recording into <name>_N.mcap files of this duration [s] (0 = unlimited; next recording)"),
@@ -89,6 +91,10 @@ def check_node_value(name: str, value):
         if not 0.0 <= v < math.inf:
             raise ParameterError(f"record.max_duration = {value!r} [s] must be in [0, inf) (0 = unlimited)")
         return v
+    if name == "record.root":
+        if not isinstance(value, str) or not value.strip():
+            raise ParameterError(f"record.root = {value!r} must be a directory path")
+        return value
     if name == "record.path":
         if not isinstance(value, str):
             raise ParameterError(f"record.path = {value!r} must be a string")

@@ -54,7 +54,9 @@ class RosTest:
     def __init__(self, tmp_path: Path):
         self.domain, self._domain_lock = claim_domain()
         self.tmp_path = tmp_path
-        self.env = {**os.environ, "ROS_DOMAIN_ID": str(self.domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+        # record.root defaults to $MUSCLE_ROS_RECORD_ROOT: the nodes of a test record under its tmp_path
+        self.env = {**os.environ, "ROS_DOMAIN_ID": str(self.domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+                    "MUSCLE_ROS_RECORD_ROOT": str(tmp_path)}
         self.context = Context()
         rclpy.init(context=self.context, domain_id=self.domain)
         self.node = Node("test_driver", context=self.context)

@@ -128,12 +128,13 @@ def test_sigkill_loses_at_most_the_last_flush_period(ros):
 @pytest.mark.parametrize("where", ["under_a_file", "under_proc"])
 def test_unwritable_record_path_is_a_clear_error_and_forces_go_on(ros, where):
     """~/record answers success false with the path and the reason; the node keeps publishing."""
+    root = {}
     if where == "under_a_file":
         (ros.tmp_path / "file").write_text("x")
         path, reason = ros.tmp_path / "file" / "bag", "NotADirectoryError"
     else:
-        path, reason = "/proc/muscle_ros_bag", "FileNotFoundError"
-    proc, stream = start(ros, **{"record.path": str(path)})
+        path, reason, root = "/proc/muscle_ros_bag", "FileNotFoundError", {"record.root": "/proc"}
+    proc, stream = start(ros, **{"record.path": str(path), **root})
     cli = ros.node.create_client(SetBool, "/muscle_node/record")
     assert cli.wait_for_service(timeout_sec=10.0)
     fut = cli.call_async(SetBool.Request(data=True))
