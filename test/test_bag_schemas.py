@@ -187,3 +187,23 @@ def test_foxglove_rejects_the_old_schemas(foxglove_js, tmp_path):
                           env={**os.environ, "NODE_PATH": foxglove_js})
     assert done.returncode == 1
     assert "Expected 1 top level type definition for 'std_msgs/Header' but found 0" in done.stderr
+
+
+def test_foxglove_reads_a_recovered_split_bag(foxglove_js, tmp_path):
+    """Split files and a file rebuilt by `muscle_bag recover` open in Studio's indexed reader (summary, indexes)."""
+    from muscle_ros.bag.recover import bag_files, recover
+
+    bag = tmp_path / "bag"
+    with BagWriter(bag, max_file_size=40_000, chunk_size=8192) as writer:
+        writer.add_topic("/tendon_force", "sensor_msgs/msg/JointState")
+        for k in range(3000):
+            t = 1_700_000_000_000_000_000 + k * 1_000_000
+            writer.write("/tendon_force", encode_outputs(t, ["m1", "m2"], [("tendon_force", ([], [], [k * 0.5, -k]))])[0][1], t)
+    files = bag_files(bag)
+    (bag / "metadata.yaml").unlink()
+    with open(files[-1], "rb+") as f:
+        f.truncate(files[-1].stat().st_size // 2)
+    assert recover(bag).rewritten == [files[-1].name] and len(files) >= 3
+    decoded = read_with_foxglove(foxglove_js, files)
+    for path in files:
+        assert_same_messages(decoded, path)
