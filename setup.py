@@ -43,6 +43,7 @@ setup(
             "emg_replay = muscle_ros.emg_replay:main",
             "muscle_emg_mvc = muscle_ros.emg_mvc:main",
             "muscle_emg_demo = muscle_ros.emg_demo:main",
+            "muscle_bag = muscle_ros.bag_tool:main",
         ],
     },
 )
