@@ -22,9 +22,9 @@ setup(
     ],
     python_requires=">=3.10",
     install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml",
+                      "scipy",  # EMG filter design at run time (muscle_ros/emg); muscle_calibrate: filters, differential evolution
                       "distributed",  # muscle_batch / muscle_calibrate task engine (Dask)
                       "cma",  # muscle_calibrate: CMA-ES
-                      "scipy",  # muscle_calibrate: filters, differential evolution
                       *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
@@ -45,6 +45,11 @@ setup(
             "muscle_replay = muscle_ros.replay:main",
             "muscle_batch = muscle_ros.batch:main",
             "muscle_calibrate = muscle_ros.calibrate:main",
+            "emg_node = muscle_ros.emg_node:main",
+            "emg_replay = muscle_ros.emg_replay:main",
+            "muscle_emg_mvc = muscle_ros.emg_mvc:main",
+            "muscle_emg_demo = muscle_ros.emg_demo:main",
+            "muscle_bag = muscle_ros.bag_tool:main",
         ],
     },
 )

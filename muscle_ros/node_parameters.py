@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from .core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError
+from .record_root import default_root
 
 # name: (default, read_only, description). read_only ones are fixed at start-up.
 NODE_PARAMETERS = {
@@ -19,8 +20,11 @@ NODE_PARAMETERS = {
     "publish_details": (True, False, "also publish muscle_activation, pennation_angle, active_fiber_force, passive_fiber_force"),
     "diagnostics_period": (1.0, True, "period [s] of /diagnostics"),
     "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
-    "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),
+    "record.root": (default_root(), True, "directory every recording must be under (record.path outside it is refused)"),
+    "record.path": ("", False, "bag directory to record to, under record.root ('' = not recording); also ~/record"),
     "record.compression": ("zstd", False, "chunk compression of recordings: none, zstd or lz4"),
+    "record.max_file_size": (0, False, "split a recording into <name>_N.mcap files of about this size [bytes] (0 = unlimited; next recording)"),
+    "record.max_duration": (0.0, False, "split a recording into <name>_N.mcap files of this duration [s] (0 = unlimited; next recording)"),
 }
 RATE_LIMITS = (1.0, 10000.0)  # [Hz]
 COMPRESSIONS = ("none", "zstd", "lz4")
@@ -77,6 +81,19 @@ def check_node_value(name: str, value):
     if name == "record.compression":
         if value not in COMPRESSIONS:
             raise ParameterError(f"record.compression = {value!r} is not one of {list(COMPRESSIONS)}")
+        return value
+    if name == "record.max_file_size":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ParameterError(f"record.max_file_size = {value!r} [bytes] must be an integer >= 0 (0 = unlimited)")
+        return value
+    if name == "record.max_duration":
+        v = _number(name, value)
+        if not 0.0 <= v < math.inf:
+            raise ParameterError(f"record.max_duration = {value!r} [s] must be in [0, inf) (0 = unlimited)")
+        return v
+    if name == "record.root":
+        if not isinstance(value, str) or not value.strip():
+            raise ParameterError(f"record.root = {value!r} must be a directory path")
         return value
     if name == "record.path":
         if not isinstance(value, str):
