@@ -215,6 +215,8 @@ def main(argv=None) -> int:
     try:
         if args.generations < 1 or args.popsize < 2:
             raise CalibrationError("--generations must be >= 1 and --popsize >= 2")
+        if not args.output.parent.is_dir():
+            raise CalibrationError(f"--output {args.output}: the directory {args.output.parent} does not exist")
         started = time.perf_counter()
         out = run(args)
         write_outputs(args, out, argv)

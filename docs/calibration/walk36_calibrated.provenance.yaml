@@ -1,7 +1,7 @@
 command: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5
   --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml
   --generations 60 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-date: '2026-12-15T04:47:16+00:00'
+date: '2026-12-15T05:17:07+00:00'
 base_parameters: config/ceinms_lowerlimb_r.yaml
 windows:
 - trial: test/data/ceinms/data/walk36
@@ -21,12 +21,12 @@ validation:
 dofs:
 - ankle_angle_r
 - knee_angle_r
-objective: 1.7362442602946777
+objective: 1.736244260294678
 optimiser: cma
 seed: 1
 generations: 60
 evaluations: 960
-seconds: 34.39
+seconds: 28.71
 workers: 2
 versions:
   python: 3.11.7

@@ -1,4 +1,4 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-15T04:47:16+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 60 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-15T05:17:07+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 60 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
 # Objective 1.73624 after 960 evaluations (cma, seed 1); activation delay 0.1715 s and shape factors in walk36_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:

@@ -1,7 +1,7 @@
 """EMG envelope to muscle activation, as CEINMS does it: delay, neural filter, shape factor.
 
-The one place the calibration turns EMG into activation (to be replaced by muscle_ros/emg's own
-functions when that stage lands: same equations).
+The one place the calibration turns EMG into activation; the equations are muscle_ros/emg's own
+(`neural_coefficients`, `shape_factor`), applied here to whole trials and populations at once.
 
 - electromechanical delay d [s]: e(t - d), linearly interpolated, the first sample held before 0;
 - neural filter (Lloyd & Besier 2003, CEINMS): u_k = alpha e_k - beta1 u_{k-1} - beta2 u_{k-2},
@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-SHAPE_EPS = 1e-6  # |A| below this is the linear limit a = u
+from ..emg import neural_coefficients, shape_factor
+from ..jit import jit
 
 
 def neural_filter(e: np.ndarray, c1: float = -0.5, c2: float = -0.5) -> np.ndarray:
     """u from e along the last axis (one sample per frame), starting at rest at e's first value."""
-    beta1, beta2 = c1 + c2, c1 * c2
-    alpha = 1.0 + beta1 + beta2
+    alpha, beta1, beta2 = (float(v) for v in neural_coefficients(c1, c2))
     e = np.asarray(e, float)
     zi = np.empty(e.shape[:-1] + (2,))
     # steady state at e[..., 0]: the filter's internal state for a constant input (unit gain)
@@ -37,9 +37,15 @@ def delayed(u: np.ndarray, frames: np.ndarray, delay: np.ndarray, dt: float) -> 
     return u[:, k].transpose(1, 0, 2) * (1.0 - w) + u[:, k + 1].transpose(1, 0, 2) * w
 
 
+@jit
+def _shape(u, a, out):
+    for i in range(u.size):
+        out[i] = shape_factor(min(max(u[i], 0.0), 1.0), a[i])
+
+
 def shape(u: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """a = (e^(A u) - 1) / (e^A - 1), A broadcast against u (A in (-3, 0))."""
-    a = np.asarray(a, float)
-    linear = np.abs(a) < SHAPE_EPS
-    safe = np.where(linear, -1.0, a)
-    return np.where(linear, u, np.expm1(safe * u) / np.expm1(safe))
+    """a = (e^(A u) - 1) / (e^A - 1) (muscle_ros.emg.shape_factor), A broadcast against u, u in [0, 1]."""
+    u, a = np.broadcast_arrays(np.asarray(u, float), np.asarray(a, float))
+    out = np.empty(u.shape)
+    _shape(np.ascontiguousarray(u).reshape(-1), np.ascontiguousarray(a).reshape(-1), out.reshape(-1))
+    return out
