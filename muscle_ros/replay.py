@@ -454,11 +454,14 @@ class ReplaySource:
     has_inputs: bool
 
 
-def open_source(path, params: Parameters | None = None, mapping: dict | None = None) -> ReplaySource:
-    """Open a bag for replay; `params` (a --params-file) wins over the recording's. The caller closes reader."""
+def open_source(path, params: Parameters | Path | None = None, mapping: dict | None = None) -> ReplaySource:
+    """Open a bag for replay; `params` (Parameters, or a --params-file path read once the bag is
+    open, so the bag's own warnings come first) wins over the recording's. The caller closes reader."""
     mapping = mapping or {}
     reader = open_bag(path)
     try:
+        if params is not None and not isinstance(params, Parameters):
+            params = read_parameters(params)
         info = recording_info(reader)
         recorded_topics = json.loads(info["topics"]) if info else {}
         if params is None and info is not None:
@@ -571,14 +574,13 @@ def main(argv=None) -> int:
         if args.verify and args.live:
             raise ReplayError("--verify and --live cannot be combined")
         mapping = parse_mapping(args.topic)
-        given = read_parameters(args.params_file) if args.params_file is not None else None
-        source = open_source(args.input, given, mapping)
+        source = open_source(args.input, args.params_file, mapping)
         if args.live:
             if not source.has_inputs:
                 raise ReplayError(f"{args.input}: the input topics {', '.join(source.inputs.values())} hold no messages")
             rate = args.rate or (source.params.settings["rate_hz"] if source.params else 1000.0)
             return live(source.reader, source.inputs, rate, args.speed, [PROG, *ros_args])
-        result = replay_offline(source, given is not None, mapping, args.rate, args.output, verify=args.verify, tolerance=args.tolerance)
+        result = replay_offline(source, args.params_file is not None, mapping, args.rate, args.output, verify=args.verify, tolerance=args.tolerance)
         bag_s, elapsed = result.bag_seconds, result.elapsed
         print(f"{PROG}: {result.ticks} ticks ({result.how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
               f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {result.output}")
