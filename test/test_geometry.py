@@ -160,3 +160,25 @@ def test_too_many_coordinates_is_refused():
     nodes = [np.linspace(0, 1, 4)] * 7
     with pytest.raises(GeometryError, match="spans 7 coordinates"):
         Geometry.from_fits(coords, [{"name": "m", "coordinates": names, "nodes": nodes, "values": np.zeros([4] * 7)}])
+
+
+def test_a_break_lets_the_spline_jump():
+    """A path-length jump (a ConditionalPathPoint) at knee = -1.0: with a break there, both sides
+    are fitted as smooth pieces (a knot of multiplicity 4), L and r accurate up to the jump."""
+    step = lambda knee, ankle: smooth(knee, ankle) + 0.002 * (knee >= -1.0)  # noqa: E731
+    eps = 1e-6
+    knee_nodes = np.concatenate([np.linspace(-2.0, -1.0 - eps, 9), np.linspace(-1.0 + eps, 0.0, 9)])
+    nodes = [knee_nodes, np.linspace(-0.7, 0.5, 15)]
+    mesh = np.meshgrid(*nodes, indexing="ij")
+    m = {"name": "jumpy", "coordinates": ["knee", "ankle"], "nodes": nodes, "values": step(*mesh), "breaks": [[-1.0], []]}
+    g = Geometry.from_fits(COORDS, [m])
+    t, c = fit_coefficients(nodes, m["values"], m["breaks"])
+    reference = NdBSpline(tuple(t), c, 3)
+    for knee in (-1.0 - 1e-3, -1.0 + 1e-3, -1.5, -0.2, -1.0):
+        for ankle in (-0.6, 0.0, 0.41):
+            lmt, r = g.evaluate([0.0, knee, ankle, 0.0])
+            assert lmt[0] == pytest.approx(step(knee, ankle), abs=2e-6)
+            assert lmt[0] == pytest.approx(float(reference([knee, ankle])), abs=1e-12)
+            h = 1e-6
+            slope = (smooth(knee + h, ankle) - smooth(knee - h, ankle)) / (2 * h)
+            assert -r[0, 1] == pytest.approx(slope, abs=2e-5)

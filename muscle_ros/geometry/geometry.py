@@ -56,7 +56,8 @@ class Geometry:
     @classmethod
     def from_fits(cls, coordinates: list, muscles: list, **meta) -> "Geometry":
         """coordinates: [{name, unit, range, default}]; muscles: [{name, coordinates: [names],
-        nodes: [arrays], values: L^MT on the grid, ...extra metadata such as errors}]."""
+        nodes: [arrays], values: L^MT on the grid, optional breaks: [per coordinate, where L^MT
+        jumps], ...extra metadata such as errors}]."""
         index = {c["name"]: j for j, c in enumerate(coordinates)}
         n = len(muscles)
         ndim = np.zeros(n, np.int64)
@@ -71,7 +72,7 @@ class Geometry:
             names = list(muscle["coordinates"])
             if not 1 <= len(names) <= MAX_DIMENSIONS:
                 raise GeometryError(f"{muscle['name']}: spans {len(names)} coordinates, 1..{MAX_DIMENSIONS} supported")
-            t, c = fit_coefficients(muscle["nodes"], muscle["values"])
+            t, c = fit_coefficients(muscle["nodes"], muscle["values"], muscle.get("breaks"))
             c = np.ascontiguousarray(c)
             ndim[m] = len(names)
             coords[m, :len(names)] = [index[name] for name in names]
@@ -84,7 +85,8 @@ class Geometry:
             coefs.append(c.ravel())
             n_coefs += c.size
             described.append({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in muscle.items() if k not in ("values",)}
-                             | {"nodes": [np.asarray(x).tolist() for x in muscle["nodes"]]})
+                             | {"nodes": [np.asarray(x).tolist() for x in muscle["nodes"]],
+                                "breaks": [list(b) for b in muscle.get("breaks") or [()] * len(names)]})
         arrays = dict(zip(ARRAYS, (ndim, coords, knot_offset, knot_count, np.concatenate(knots), coef_offset, coef_stride,
                                    np.concatenate(coefs))))
         return cls({"format": FORMAT, **meta, "coordinates": coordinates, "muscles": described}, arrays)

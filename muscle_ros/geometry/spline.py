@@ -18,15 +18,32 @@ DEGREE = 3
 MAX_DIMENSIONS = 6  # coordinates per muscle (CEINMS-RT allows 8; 4^6 local coefficients is the cost bound)
 
 
-def fit_coefficients(nodes: list, values: np.ndarray):
+def knot_vector(x, breaks=()) -> np.ndarray:
+    """Not-a-knot cubic knots for nodes x, with a knot of multiplicity 4 (the spline may jump)
+    at each break: x holds, around each break b, the nodes b - eps and b + eps (at least 4 nodes
+    on each side)."""
+    x = np.asarray(x, float)
+    pieces = np.split(x, np.searchsorted(x, np.asarray(breaks, float)))
+    ends = [x[0], *breaks, x[-1]]
+    t = [ends[0]] * 4
+    for piece, right in zip(pieces, ends[1:]):
+        if len(piece) < 4:
+            raise ValueError(f"a piece of the spline between breaks has {len(piece)} nodes, at least 4 are needed")
+        t += list(piece[2:-2]) + [right] * 4
+    return np.array(t)
+
+
+def fit_coefficients(nodes: list, values: np.ndarray, breaks=None):
     """(knot vectors, coefficient array) of the interpolating cubic spline through `values`
-    (shape = lengths of `nodes`, one node array per coordinate, at least 4 nodes each)."""
+    (shape = lengths of `nodes`, one node array per coordinate, at least 4 nodes each); breaks:
+    per coordinate, where the spline may jump (see knot_vector)."""
     from scipy.interpolate import make_interp_spline
 
+    breaks = [()] * len(nodes) if breaks is None else breaks
     coefficients = np.asarray(values, float)
     knots = []
-    for axis, x in enumerate(nodes):
-        spline = make_interp_spline(np.asarray(x, float), coefficients, k=DEGREE, axis=axis)
+    for axis, (x, b) in enumerate(zip(nodes, breaks)):
+        spline = make_interp_spline(np.asarray(x, float), coefficients, k=DEGREE, t=knot_vector(x, b), axis=axis)
         knots.append(spline.t)
         coefficients = spline.c if axis == 0 else np.moveaxis(spline.c, 0, axis)
     return knots, coefficients
