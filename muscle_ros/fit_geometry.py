@@ -29,7 +29,8 @@ def _range(text):
         raise argparse.ArgumentTypeError(f"{text!r}: expected COORDINATE=MIN:MAX (rad or m)") from None
 
 
-def print_report(report, out=sys.stdout):
+def print_report(report, out=None):
+    out = sys.stdout if out is None else out
     mm = 1e3
     print("\ngroups (coordinates: muscles, grid):", file=out)
     for cs, members, counts, breaks in report.groups:
