@@ -37,6 +37,7 @@ class Tick:
     drive_stale: np.ndarray  # excitation/activation older than input_timeout (or never received): 0 used
     length_stale: np.ndarray  # L^MT older than input_timeout: last value held, velocity 0
     length_missing: np.ndarray  # no L^MT received yet: nominal length L_s + L_o cos(alpha_o) used
+    joint_torque: np.ndarray | None = None  # with a geometry: tau per coordinate [N m or N] (joint_space.py)
 
 
 class Engine:
@@ -45,10 +46,12 @@ class Engine:
     muscles: {name: parameter dict}; input_mode: 'excitation' or 'activation';
     input_timeout [s]: age beyond which an input is stale; velocity_filter_time_constant [s]:
     low-pass on the velocity differentiated from stamped lengths when a message has none.
+    joints: a joint_space.JointInputs: L^MT and dL^MT/dt then come from joint_states through its
+    geometry (on_joint_states), and each tick also gives the joint torques.
     """
 
     def __init__(self, muscles: dict, input_mode: str = "excitation", input_timeout: float = 0.1,
-                 velocity_filter_time_constant: float = 0.01, max_step: float | None = None):
+                 velocity_filter_time_constant: float = 0.01, max_step: float | None = None, joints=None):
         if not (isinstance(input_timeout, (int, float)) and input_timeout > 0):
             raise ParameterError(f"input_timeout = {input_timeout!r} [s] must be > 0")
         kwargs = {} if max_step is None else {"max_step": max_step}
@@ -56,6 +59,7 @@ class Engine:
         self.input_timeout = float(input_timeout)
         self.velocity_filter_time_constant = float(velocity_filter_time_constant)
         self.counts: Counter = Counter()
+        self.joints = joints
         self._init_inputs()
 
     def _init_inputs(self):
@@ -74,9 +78,18 @@ class Engine:
         self.last_tick_ns: int | None = None
 
     @classmethod
-    def from_settings(cls, muscles: dict, settings: dict) -> "Engine":
-        """An engine with the node-level parameters of `settings` (node_parameters.NODE_PARAMETERS names)."""
-        return cls(muscles, **{k: settings[k] for k in ("input_mode", "input_timeout", "velocity_filter_time_constant", "max_step")})
+    def from_settings(cls, muscles: dict, settings: dict, joint_map: dict | None = None) -> "Engine":
+        """An engine with the node-level parameters of `settings` (node_parameters.NODE_PARAMETERS
+        names); with geometry.file set, in joint space (joint_map: {"sign": {coordinate: +-1},
+        "offset": {coordinate: value}})."""
+        joints = None
+        if settings.get("geometry.file"):
+            from .joint_space import JointInputs, load_geometry
+
+            joints = JointInputs(load_geometry(settings["geometry.file"], list(muscles)), **(joint_map or {}),
+                                 velocity_filter_time_constant=settings["velocity_filter_time_constant"])
+        return cls(muscles, **{k: settings[k] for k in ("input_mode", "input_timeout", "velocity_filter_time_constant", "max_step")},
+                   joints=joints)
 
     @property
     def names(self) -> list:
@@ -158,6 +171,10 @@ class Engine:
         self.vmt[idx] = V
         self.length_time[idx] = now_ns
 
+    def on_joint_states(self, names, positions, velocities, stamp_ns: int, now_ns: int) -> None:
+        """A joint_states message (joint space only): see JointInputs.on_joint_states."""
+        self.joints.on_joint_states(names, positions, velocities, stamp_ns, now_ns, self.counts)
+
     def _differentiate(self, idx, L, stamp_ns):
         """Backward difference of stamped lengths, low-passed (first order, time constant tau)."""
         prev = self._stamp[idx]
@@ -180,6 +197,8 @@ class Engine:
         dt = min(dt, MAX_TICK_DT)
         self.last_tick_ns = now_ns
         limit = self.stale_before(now_ns)
+        if self.joints is not None:
+            self._lengths_from_joints(limit)
         drive_stale = self.drive_time < limit
         length_missing = self.length_time == NEVER
         length_stale = (self.length_time < limit) & ~length_missing
@@ -191,7 +210,20 @@ class Engine:
             state = self.bank.state()
             self.bank.reset(self.lmt, vmt, [state[name]["activation"] for name in self.names])
         out = self.bank.step(dt, drive, self.lmt, vmt)
-        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing)
+        torque = None if self.joints is None else self.joints.torque(out.tendon_force)
+        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing, torque)
+
+    def _lengths_from_joints(self, stale_before_ns: int) -> None:
+        """L^MT, dL^MT/dt and their receive times from the held joint states (a muscle's time is
+        that of the oldest coordinate it spans)."""
+        times = self.joints.muscle_times()
+        if np.any((self.length_time == NEVER) & (times != NEVER)):
+            self._first_length = True
+        self.length_time[:] = times
+        lmt, vmt = self.joints.evaluate(stale_before_ns)
+        received = times != NEVER  # the others keep the nominal length, as without a geometry
+        self.lmt[received] = lmt[received]
+        self.vmt[received] = vmt[received]
 
     def stale_before(self, now_ns: int) -> int:
         """Inputs received before this time [ns] are stale (a huge input_timeout saturates: never stale)."""

@@ -28,8 +28,9 @@ from .core import ParameterError
 from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
 from .engine import NEVER, Engine
-from .recording import CONTROL_ROLE, DETAIL_ROLES, NodeRecorder, encode_outputs, output_arrays, parameter_snapshot, stamp_ns
-from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
+from .recording import (CONTROL_ROLE, DETAIL_ROLES, GEOMETRY_ROLES, NodeRecorder, encode_outputs, geometry_outputs, output_arrays,
+                        parameter_snapshot, stamp_ns)
+from .node_parameters import JOINT_KEYS, NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_parameter, muscle_parameter
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
 # Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
@@ -88,6 +89,8 @@ class MuscleNode(Node):
             raise ParameterError("muscle_names is empty: give the muscles, e.g. with --params-file config/example_two_muscles.yaml")
         muscles = {name: self._declare_muscle(name) for name in names}
         self.engine = Engine.from_settings(muscles, self.settings)
+        if self.engine.joints is not None:
+            self._declare_joints()
         # Fill in every default so the parameter list shows the complete, effective set.
         self.set_parameters([rclpy.parameter.Parameter(muscle_parameter(m, k), value=v)
                              for m, values in self.engine.bank.params.items() for k, v in values.items()])
@@ -95,10 +98,13 @@ class MuscleNode(Node):
 
         drive_topic = self.settings["input_mode"]  # 'excitation' or 'activation'
         self.sub_drive = self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
-        self.sub_lengths = self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
+        self.length_role = "musculotendon_state" if self.engine.joints is None else "joint_states"
+        on_lengths = self._on_lengths if self.engine.joints is None else self._on_joint_states
+        self.sub_lengths = self.create_subscription(JointState, self.length_role, on_lengths, INPUT_QOS, raw=True)
         self.pub_force = self.create_publisher(JointState, "tendon_force", OUTPUT_QOS)
         self.pub_state = self.create_publisher(JointState, "muscle_state", OUTPUT_QOS)
         self.pub_details = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in DETAIL_TOPICS]
+        self.pub_geometry = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in GEOMETRY_ROLES] if self.engine.joints else []
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(SetBool, "~/record", self._on_record)
@@ -114,7 +120,7 @@ class MuscleNode(Node):
         self._timer = self.create_timer(1.0 / self.settings["rate_hz"], self._on_tick)
         self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
         self.get_logger().info(
-            f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and 'musculotendon_state'"
+            f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and '{self.length_role}'"
         )
 
     # ---- parameters -----------------------------------------------------------------------
@@ -135,6 +141,16 @@ class MuscleNode(Node):
             if value is not None:
                 given[key] = coerce_muscle_value(muscle, key, value)
         return validate_muscle(muscle, given)
+
+    def _declare_joints(self):
+        """geometry.joints.<coordinate>.sign/offset (read-only): the joint_states driver's convention."""
+        values = {key: {} for key in JOINT_KEYS}
+        for c in self.engine.joints.names:
+            for key, default in JOINT_KEYS.items():
+                descriptor = ParameterDescriptor(read_only=True, dynamic_typing=True,
+                                                 description=f"coordinate {c}: q_model = sign q + offset ({key})")
+                values[key][c] = self.declare_parameter(joint_parameter(c, key), default, descriptor).value
+        self.engine.joints.set_convention(values["sign"], values["offset"])
 
     def _on_set_parameters(self, params):
         """Validate a whole request, then apply it between two ticks (this runs in the executor)."""
@@ -192,6 +208,14 @@ class MuscleNode(Node):
         if msg is not None:
             self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
 
+    def _on_joint_states(self, data):
+        now = self._now_ns()
+        msg = self._decode(data)
+        if self.recorder is not None:
+            self.recorder.record("joint_states", data, now, stamp_ns(msg, now))
+        if msg is not None:
+            self.engine.on_joint_states(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
+
     # ---- ticks ----------------------------------------------------------------------------
     def _on_tick(self):
         wall = time.perf_counter()
@@ -211,6 +235,11 @@ class MuscleNode(Node):
             pub.publish(data)
             if self.recorder is not None:
                 self.recorder.record(role, data, tick.time_ns)
+        if self.pub_geometry:
+            for pub, (role, data) in zip(self.pub_geometry, geometry_outputs(tick.time_ns, self.engine.joints)):
+                pub.publish(data)
+                if self.recorder is not None:
+                    self.recorder.record(role, data, tick.time_ns)
 
     def close(self):
         """Close the recording, if any (called on SIGINT/SIGTERM)."""
@@ -222,9 +251,10 @@ class MuscleNode(Node):
         target, n = Path(path), 1
         while target.exists() and (not target.is_dir() or any(target.iterdir())):
             target, n = Path(f"{path}_{n}"), n + 1
-        topics = {self.settings["input_mode"]: self.sub_drive.topic_name, "musculotendon_state": self.sub_lengths.topic_name,
+        topics = {self.settings["input_mode"]: self.sub_drive.topic_name, self.length_role: self.sub_lengths.topic_name,
                   "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
                   **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
+                  **{role: pub.topic_name for role, pub in zip(GEOMETRY_ROLES, self.pub_geometry)},
                   CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
         self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(),
                                      parameter_snapshot(self.settings, self.engine, self.get_parameter("use_sim_time").value),
@@ -313,16 +343,19 @@ class MuscleNode(Node):
         counts = dict(e.counts)
         new = {k: v - self._counts_reported.get(k, 0) for k, v in counts.items() if v != self._counts_reported.get(k, 0)}
         self._counts_reported = counts
+        clamped = e.joints.take_clamped() if e.joints is not None else []
         if length_stale:
-            level, message = DiagnosticStatus.ERROR, f"{length_stale} muscles without a recent musculotendon_state (lengths held{', never received' if missing else ''})"
+            level, message = DiagnosticStatus.ERROR, f"{length_stale} muscles without a recent {self.length_role} (lengths held{', never received' if missing else ''})"
         elif drive_stale:
             level, message = DiagnosticStatus.WARN, f"{drive_stale} muscles without a recent {e.bank.input_mode}: treated as 0, forces relax"
-        elif new:
+        elif new or clamped:
             level, message = DiagnosticStatus.WARN, "rejected or clamped inputs: " + ", ".join(f"{k} {v}" for k, v in new.items())
+            message += f" (outside the geometry's fit range, clamped: {', '.join(clamped)})" if clamped else ""
         else:
             level, message = DiagnosticStatus.OK, "inputs fresh"
         values = {"stale_drive": drive_stale, "stale_length": length_stale, "never_received_length": missing,
-                  "input_timeout_s": e.input_timeout, **{f"total_{k}": v for k, v in counts.items()}}
+                  "input_timeout_s": e.input_timeout, **{f"total_{k}": v for k, v in counts.items()},
+                  **({"clamped_coordinates": " ".join(clamped)} if e.joints is not None else {})}
         return self._status("inputs", level, message, values)
 
     def _muscle_statuses(self):

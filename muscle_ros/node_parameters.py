@@ -21,7 +21,10 @@ NODE_PARAMETERS = {
     "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
     "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),
     "record.compression": ("zstd", False, "chunk compression of recordings: none, zstd or lz4"),
+    "geometry.file": ("", True, "musculotendon geometry (.npz from muscle_fit_geometry): subscribe joint_states instead of "
+                                "musculotendon_state, publish joint_torque ('' = no geometry)"),
 }
+JOINT_KEYS = {"sign": 1.0, "offset": 0.0}  # geometry.joints.<coordinate>.<key>: the driver's convention, default
 RATE_LIMITS = (1.0, 10000.0)  # [Hz]
 COMPRESSIONS = ("none", "zstd", "lz4")
 MIN_STEP = 1e-4  # [s] shortest max_step: the period at 10 kHz (smaller ones only multiply substeps, to a hang)
@@ -29,6 +32,22 @@ MIN_STEP = 1e-4  # [s] shortest max_step: the period at 10 kHz (smaller ones onl
 
 def muscle_parameter(muscle: str, key: str) -> str:
     return f"muscles.{muscle}.{key}"
+
+
+def joint_parameter(coordinate: str, key: str) -> str:
+    return f"geometry.joints.{coordinate}.{key}"
+
+
+def joint_map(values: dict) -> dict:
+    """{"sign": {c: s}, "offset": {c: o}} from parameters {name: value} (geometry.joints.<c>.<key>)."""
+    out = {key: {} for key in JOINT_KEYS}
+    for name, value in values.items():
+        if name.startswith("geometry.joints."):
+            coordinate, _, key = name[len("geometry.joints."):].rpartition(".")
+            if key not in JOINT_KEYS or not coordinate:
+                raise ParameterError(f"{name}: expected geometry.joints.<coordinate>.<{'|'.join(JOINT_KEYS)}>")
+            out[key][coordinate] = value
+    return out
 
 
 def split_muscle_parameter(name: str):
@@ -77,6 +96,10 @@ def check_node_value(name: str, value):
     if name == "record.compression":
         if value not in COMPRESSIONS:
             raise ParameterError(f"record.compression = {value!r} is not one of {list(COMPRESSIONS)}")
+        return value
+    if name == "geometry.file":
+        if not isinstance(value, str):
+            raise ParameterError(f"geometry.file = {value!r} must be a string (a path)")
         return value
     if name == "record.path":
         if not isinstance(value, str):

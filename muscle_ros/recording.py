@@ -30,8 +30,9 @@ from .bag.recorder import Recorder
 FORMAT_VERSION = "1"
 METADATA_NAME = "muscle_ros"
 JOINT_STATE = "sensor_msgs/msg/JointState"
-INPUT_ROLES = ("excitation", "activation", "musculotendon_state")
+INPUT_ROLES = ("excitation", "activation", "musculotendon_state", "joint_states")
 OUTPUT_ROLES = ("tendon_force", "muscle_state", "muscle_activation", "pennation_angle", "active_fiber_force", "passive_fiber_force")
+GEOMETRY_ROLES = ("joint_torque", "musculotendon_geometry")  # outputs with a geometry (joint_space.py)
 CONTROL_ROLE = "control"
 CONTROL_TYPE = "std_msgs/msg/String"
 DETAIL_ROLES = OUTPUT_ROLES[2:]  # published only with publish_details
@@ -67,12 +68,30 @@ def encode_outputs(time_ns: int, names, arrays) -> list:
     return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, fields in arrays]
 
 
+def geometry_arrays(joints) -> list:
+    """[(role, names, (position, velocity, effort))] of the GEOMETRY_ROLES after a tick:
+    joint_torque (name = coordinates; position, velocity of the pose used and effort = tau, in the
+    driver's convention) and musculotendon_geometry (name = muscles; position L^MT [m], velocity
+    dL^MT/dt [m/s])."""
+    q, qdot = joints.pose_used()
+    return [("joint_torque", joints.names, (q, qdot, joints.last_torque)),
+            ("musculotendon_geometry", joints.geometry.muscle_names, (joints.lmt.copy(), joints.vmt.copy(), _EMPTY))]
+
+
+def geometry_outputs(time_ns: int, joints) -> list:
+    """[(role, CDR JointState bytes)] of geometry_arrays(), stamped with the tick's time."""
+    sec, nsec = divmod(time_ns, 1_000_000_000)
+    return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, names, fields in geometry_arrays(joints)]
+
+
 def parameter_snapshot(settings: dict, engine, use_sim_time: bool) -> dict:
     """The complete, effective parameters of a node, nested as in a ROS params file."""
     out = {"use_sim_time": use_sim_time}
     for name, value in settings.items():
         group, _, key = name.rpartition(".")
         (out.setdefault(group, {}) if group else out)[key or name] = value
+    if engine.joints is not None:
+        out["geometry"]["joints"] = engine.joints.convention()
     out["muscle_names"] = list(engine.names)
     out["muscles"] = {m: dict(p) for m, p in engine.bank.params.items()}
     return out

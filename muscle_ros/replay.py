@@ -44,9 +44,9 @@ from .bag.writer import BagWriter
 from .core import ParameterError, validate_muscle
 from .core.params import ALL_NAMES
 from .engine import Engine
-from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
-from .recording import (CONTROL_ROLE, INPUT_ROLES, JOINT_STATE, METADATA_NAME, OUTPUT_ROLES, decode_control, encode_outputs,
-                        output_arrays, parameter_snapshot, recording_metadata, stamp_ns, topic_types)
+from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_map, muscle_parameter
+from .recording import (CONTROL_ROLE, GEOMETRY_ROLES, INPUT_ROLES, JOINT_STATE, METADATA_NAME, OUTPUT_ROLES, decode_control,
+                        encode_outputs, geometry_arrays, geometry_outputs, output_arrays, parameter_snapshot, recording_metadata, stamp_ns, topic_types)
 
 PROG = "muscle_replay"
 ABS_FLOOR = 1e-6  # --verify: relative error = |replayed - recorded| / max(|recorded|, ABS_FLOOR) (SI units)
@@ -67,6 +67,11 @@ class Parameters:
     settings: dict
     muscles: dict
     use_sim_time: bool = False
+    joint_map: dict | None = None  # geometry.joints.<coordinate>.sign/offset (joint space)
+
+    @property
+    def length_role(self) -> str:
+        return "joint_states" if self.settings["geometry.file"] else "musculotendon_state"
 
 
 def _flatten(tree: dict, prefix: str = ""):
@@ -95,9 +100,10 @@ def load_parameters(text: str, source: str) -> Parameters:
         for m in names:
             given = {k: coerce_muscle_value(m, k, flat[muscle_parameter(m, k)]) for k in ALL_NAMES if muscle_parameter(m, k) in flat}
             muscles[m] = validate_muscle(m, given)
+        joints = joint_map(flat)
     except ParameterError as e:
         raise ReplayError(f"{source}: invalid parameters: {e}") from e
-    return Parameters(str(node_name), settings, muscles, bool(flat.get("use_sim_time", False)))
+    return Parameters(str(node_name), settings, muscles, bool(flat.get("use_sim_time", False)), joints)
 
 
 def open_bag(path) -> BagReader:
@@ -124,7 +130,7 @@ def _topic_name(name: str) -> str:
 
 def parse_mapping(items) -> dict:
     """--topic ROLE=NAME options as {role: /name}."""
-    roles = (*INPUT_ROLES, *OUTPUT_ROLES)
+    roles = (*INPUT_ROLES, *OUTPUT_ROLES, *GEOMETRY_ROLES)
     mapping = {}
     for item in items or ():
         role, sep, name = item.partition("=")
@@ -193,6 +199,7 @@ class Verifier:
         self.tolerance = tolerance
         self.start_ns = start_ns
         self.names = list(names)
+        self.names_by_topic: dict = {}  # topics whose messages name other things (joint_torque: coordinates)
         self.ticks = self.values = self.failures = 0
         self.max_error = 0.0
         self.worst = self.first_failure = None  # descriptions
@@ -212,8 +219,9 @@ class Verifier:
         if arrays is None:
             return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
         msg = cdr.decode_joint_state(message.data)
-        if msg.names != self.names:
-            return self._fail(np.inf, f"{where}: muscle names {msg.names} != replayed {self.names}")
+        names = self.names_by_topic.get(message.topic, self.names)
+        if msg.names != names:
+            return self._fail(np.inf, f"{where}: names {msg.names} != replayed {names}")
         for field, recorded, replayed in zip(FIELDS, (msg.position, msg.velocity, msg.effort), arrays):
             replayed = np.asarray(replayed, float)
             if recorded.shape != replayed.shape:
@@ -226,7 +234,7 @@ class Verifier:
             err = np.where(np.isnan(err), np.where(np.isnan(recorded) & np.isnan(replayed), 0.0, np.inf), err)
             i = int(np.argmax(err))
             if err[i] > self.tolerance:
-                self._fail(float(err[i]), f"muscle {self.names[i]}, {where}, field {field}: recorded {recorded[i]:.17g}, "
+                self._fail(float(err[i]), f"{'muscle ' if names is self.names else 'coordinate '}{names[i]}, {where}, field {field}: recorded {recorded[i]:.17g}, "
                                           f"replayed {replayed[i]:.17g}, relative error {err[i]:.3g}")
             self.max_error = max(self.max_error, float(err[i]))
 
@@ -246,7 +254,10 @@ class Replayer:
     topics: {role: topic} of the output recording (inputs, control, outputs)."""
 
     def __init__(self, params: Parameters, topics: dict, writer: BagWriter | None):
-        self.engine = Engine.from_settings(params.muscles, params.settings)
+        try:
+            self.engine = Engine.from_settings(params.muscles, params.settings, params.joint_map)
+        except ParameterError as e:
+            raise ReplayError(f"invalid parameters: {e}") from e
         self.settings = dict(params.settings)
         self.topics = topics
         self.writer = writer
@@ -272,8 +283,10 @@ class Replayer:
         self._write(role, message.data, now, message.publish_time_ns)
         if msg is None:
             return
-        if role == "musculotendon_state":
+        if role == "musculotendon_state" and self.engine.joints is None:
             self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
+        elif role == "joint_states" and self.engine.joints is not None:
+            self.engine.on_joint_states(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
         elif role == self._drive_role:
             self.engine.on_drive(msg.names, msg.position, now)
 
@@ -298,6 +311,11 @@ class Replayer:
         if self.writer is not None:
             for role, data in encode_outputs(now_ns, self.engine.names, arrays):
                 self._write(role, data, now_ns)
+        if self.engine.joints is not None:
+            arrays += [(role, fields) for role, _, fields in geometry_arrays(self.engine.joints)]
+            if self.writer is not None:
+                for role, data in geometry_outputs(now_ns, self.engine.joints):
+                    self._write(role, data, now_ns)
         return dict(arrays)
 
 
@@ -464,7 +482,7 @@ def main(argv=None) -> int:
             params = load_parameters(info["parameters"], f"{args.input} (metadata record {METADATA_NAME})")
         else:
             params = None
-        roles = (params.settings["input_mode"], "musculotendon_state") if params else INPUT_ROLES
+        roles = (params.settings["input_mode"], params.length_role) if params else INPUT_ROLES
         inputs = input_topics(reader, roles, recorded_topics, mapping, warn_missing=params is not None)
         has_inputs = any(reader.topics[name].message_count for name in inputs.values())
         if args.live:
@@ -473,7 +491,8 @@ def main(argv=None) -> int:
             return live(reader, inputs, args.rate or (params.settings["rate_hz"] if params else 1000.0), args.speed, [PROG, *ros_args])
         if params is None:
             raise ReplayError(f"{args.input}: not a muscle_node recording (no {METADATA_NAME} metadata record): give the parameters with --params-file")
-        outputs = {role: mapping.get(role) or recorded_topics.get(role) or f"/{role}" for role in OUTPUT_ROLES}
+        output_roles = (*OUTPUT_ROLES, *(GEOMETRY_ROLES if params.settings["geometry.file"] else ()))
+        outputs = {role: mapping.get(role) or recorded_topics.get(role) or f"/{role}" for role in output_roles}
         force = reader.topics.get(outputs["tendon_force"])
         recorded = info is not None and args.params_file is None and args.rate is None and force is not None and force.message_count > 0
         if args.verify and not recorded:
@@ -493,6 +512,8 @@ def main(argv=None) -> int:
             snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
             writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(args.input)})
             verifier = Verifier(args.tolerance, replayer.engine.names, reader.time_span[0]) if args.verify else None
+            if verifier is not None and replayer.engine.joints is not None:
+                verifier.names_by_topic[outputs["joint_torque"]] = replayer.engine.joints.names
             if recorded:
                 run_recorded(reader, replayer, inputs, control, outputs, verifier, progress)
             else:

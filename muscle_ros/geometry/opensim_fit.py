@@ -29,7 +29,7 @@ from .spline import MAX_DIMENSIONS
 
 SPAN_THRESHOLD = 1e-4  # [m] |r| (or [m/m] for translations) above which a muscle spans a coordinate
 SPAN_POSES = 24  # random poses (plus the default one) at which |r| is looked at
-SPACING = {"rad": 0.05, "m": 0.005}  # finest node spacing per unit
+SPACING = {"rad": 0.01, "m": 0.001}  # finest node spacing per unit (groups of 3 or more coordinates get coarser grids: MAX_GRID)
 MAX_GRID = 60_000  # most poses sampled for one group (the node count per coordinate shrinks to fit)
 MIN_NODES = 5
 DIFFERENCE_STEP = 1e-5  # [rad or m] central difference of getLength

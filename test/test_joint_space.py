@@ -1,0 +1,148 @@
+"""Joint space in the engine (no ROS): joint_states in, L^MT and dL^MT/dt through a geometry,
+joint torques out, and the input rules (unknown coordinates counted, NaN rejected, poses outside
+the fit range clamped and flagged, stale coordinates held at zero speed, driver sign/offset).
+
+The reference for every force is the same engine driven in muscle space with the lengths and
+speeds the geometry gives (Geometry.evaluate, checked against scipy and OpenSim elsewhere)."""
+import numpy as np
+import pytest
+
+from muscle_ros.core import ParameterError
+from muscle_ros.engine import Engine
+from muscle_ros.geometry import Geometry
+from muscle_ros.joint_space import JointInputs
+
+MS = 1_000_000
+MUSCLES = {
+    "flexor": {"model": "3b", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.1, "tendon_slack_length": 0.2,
+               "pennation_angle_at_optimal": 0.1},
+    "biarticular": {"model": "2b", "max_isometric_force": 500.0, "optimal_fiber_length": 0.12, "tendon_slack_length": 0.25},
+}
+COORDS = [{"name": "knee", "unit": "rad", "range": [-2.0, 0.1], "default": 0.0},
+          {"name": "ankle", "unit": "rad", "range": [-0.6, 0.5], "default": 0.0}]
+
+
+def _fit(name, names, f):
+    nodes = [np.linspace(*next(c["range"] for c in COORDS if c["name"] == n), 30) for n in names]
+    return {"name": name, "coordinates": names, "nodes": nodes, "values": f(*np.meshgrid(*nodes, indexing="ij"))}
+
+
+@pytest.fixture(scope="module")
+def geometry_file(tmp_path_factory):
+    g = Geometry.from_fits(COORDS, [
+        _fit("flexor", ["knee"], lambda k: 0.3 + 0.04 * k + 0.01 * np.sin(k)),
+        _fit("biarticular", ["knee", "ankle"], lambda k, a: 0.37 - 0.03 * k + 0.05 * a + 0.01 * k * a),
+        _fit("other", ["ankle"], lambda a: 0.3 + 0.0 * a),
+    ], model={"file": "synthetic.osim", "sha256": "0"})
+    path = tmp_path_factory.mktemp("geometry") / "g.npz"
+    g.save(path)
+    return str(path)
+
+
+def settings(path, **kw):
+    return {"input_mode": "excitation", "input_timeout": 0.1, "velocity_filter_time_constant": 0.01, "max_step": 0.002,
+            "geometry.file": path, **kw}
+
+
+def drive(e, q, qdot, t_ns, names=("knee", "ankle")):
+    e.on_drive(list(MUSCLES), [0.6, 0.3], t_ns)
+    e.on_joint_states(list(names), q, qdot, 0, t_ns)
+
+
+def test_same_forces_as_muscle_space_and_torque_is_r_transpose_f(geometry_file):
+    joint = Engine.from_settings(MUSCLES, settings(geometry_file))
+    muscle = Engine.from_settings(MUSCLES, settings(""))
+    g = Geometry.load(geometry_file, muscles=list(MUSCLES))
+    for k in range(1, 200):
+        t = k * MS
+        q = np.array([-1.0 + 0.5 * np.sin(k * 0.01), 0.2 * np.cos(k * 0.02)])
+        qdot = np.array([0.5 * 0.01e3 * np.cos(k * 0.01), -0.2 * 0.02e3 * np.sin(k * 0.02)])
+        drive(joint, q, qdot, t)
+        lmt, r = g.evaluate(q)
+        muscle.on_drive(list(MUSCLES), [0.6, 0.3], t)
+        muscle.on_lengths(list(MUSCLES), lmt, g.lengthening_speed(r, qdot), 0, t)
+        tj, tm = joint.tick(t, 1e-3), muscle.tick(t, 1e-3)
+        np.testing.assert_array_equal(tj.outputs.tendon_force, tm.outputs.tendon_force)
+        np.testing.assert_allclose(tj.joint_torque, tm.outputs.tendon_force @ r, rtol=1e-12)
+    assert tj.outputs.tendon_force.min() > 0
+    assert joint.joints.names == ["knee", "ankle"]
+    assert r[0, 0] == pytest.approx(-(0.04 + 0.01 * np.cos(q[0])), rel=1e-5)  # r = -dL/dq
+
+
+def test_input_rules(geometry_file):
+    e = Engine.from_settings(MUSCLES, settings(geometry_file))
+    e.on_joint_states(["hip", "ankle", "knee"], [0.1, 0.2, -0.5], [0.0, 0.0, 0.0], 0, MS)
+    assert e.counts["unknown_coordinate_name"] == 1
+    e.on_joint_states(["knee", "ankle"], [np.nan, 0.1], [0.0, 0.0], 0, 2 * MS)
+    assert e.counts["non_finite_value"] == 1 and e.joints.q[0] == -0.5 and e.joints.q[1] == 0.1
+    e.on_joint_states(["knee", "ankle"], [-0.4, 0.1], [np.inf, 0.0], 0, 3 * MS)
+    assert e.counts["non_finite_value"] == 2 and e.joints.q[0] == -0.5
+    e.on_joint_states(["knee"], [0.1, 0.2], [], 0, 3 * MS)
+    assert e.counts["mismatched_array_lengths"] == 1
+    # outside the fit range: counted, flagged, clamped (the geometry never extrapolates)
+    e.on_joint_states(["knee", "ankle"], [-3.0, 0.1], [0.0, 0.0], 0, 4 * MS)
+    assert e.counts["pose_clamped_to_fit_range"] == 1
+    assert e.joints.take_clamped() == ["knee"] and e.joints.take_clamped() == []
+    e.tick(5 * MS, 1e-3)
+    edge = Geometry.load(geometry_file, muscles=list(MUSCLES)).evaluate([-2.0, 0.1])[0]
+    np.testing.assert_array_equal(e.lmt, edge)
+    q, _ = e.joints.pose_used()
+    assert q[0] == -2.0
+    assert np.all(np.isfinite(e.tick(6 * MS, 1e-3).joint_torque))
+
+
+def test_stale_joint_states_are_held_at_zero_speed(geometry_file):
+    e = Engine.from_settings(MUSCLES, settings(geometry_file, input_timeout=0.01))
+    drive(e, [-1.0, 0.0], [2.0, 1.0], MS)
+    t = e.tick(2 * MS, 1e-3)
+    assert not t.length_stale.any() and np.all(e.vmt != 0.0)
+    e.on_drive(list(MUSCLES), [0.6, 0.3], 30 * MS)
+    e.on_joint_states(["ankle"], [0.0], [1.0], 0, 30 * MS)  # knee goes stale, ankle stays fresh
+    t = e.tick(31 * MS, 1e-3)
+    assert list(t.length_stale) == [True, True]  # both span the knee
+    assert list(e.joints.qdot_used) == [0.0, 1.0]
+    assert e.vmt[0] == 0.0 and e.vmt[1] == pytest.approx(-e.joints.moment_arms[1, 1] * 1.0)
+
+
+def test_never_received_coordinates_keep_the_nominal_length(geometry_file):
+    e = Engine.from_settings(MUSCLES, settings(geometry_file))
+    e.on_joint_states(["ankle"], [0.1], [0.0], 0, MS)  # no knee yet: no muscle has all its coordinates
+    t = e.tick(2 * MS, 1e-3)
+    assert t.length_missing.all()
+    np.testing.assert_array_equal(e.lmt, e.bank.nominal_length())
+
+
+def test_driver_sign_and_offset(geometry_file):
+    """q_model = sign q + offset; qdot_model = sign qdot; the torque goes back as sign tau."""
+    model = Engine.from_settings(MUSCLES, settings(geometry_file))
+    driver = Engine.from_settings(MUSCLES, settings(geometry_file), {"sign": {"knee": -1}, "offset": {"knee": 0.1, "ankle": -0.05}})
+    for k in range(1, 50):
+        q, qdot = np.array([-1.0 + 0.001 * k, 0.2]), np.array([1.0, -0.5])
+        drive(model, q, qdot, k * MS)
+        drive(driver, [-(q[0] - 0.1), q[1] + 0.05], [-qdot[0], qdot[1]], k * MS)
+        a, b = model.tick(k * MS, 1e-3), driver.tick(k * MS, 1e-3)
+        np.testing.assert_allclose(a.outputs.tendon_force, b.outputs.tendon_force, rtol=1e-12)
+        np.testing.assert_allclose(b.joint_torque, a.joint_torque * [-1, 1], rtol=1e-12)
+    qd, qdotd = driver.joints.pose_used()
+    np.testing.assert_allclose(qd, [-(q[0] - 0.1), q[1] + 0.05])
+    np.testing.assert_allclose(qdotd, [-qdot[0], qdot[1]])
+    assert driver.joints.convention()["knee"] == {"sign": -1.0, "offset": 0.1}
+    with pytest.raises(ParameterError, match=r"geometry.joints.knee.sign = 2: must be \+1 or -1"):
+        Engine.from_settings(MUSCLES, settings(geometry_file), {"sign": {"knee": 2}})
+    with pytest.raises(ParameterError, match="'hip' is not a coordinate"):
+        Engine.from_settings(MUSCLES, settings(geometry_file), {"offset": {"hip": 0.0}})
+
+
+def test_velocity_differentiated_when_absent(geometry_file):
+    e = Engine.from_settings(MUSCLES, settings(geometry_file, velocity_filter_time_constant=1e-6))
+    for k in range(1, 6):
+        e.on_joint_states(["knee", "ankle"], [-1.0 + 0.002 * k, 0.1], [], k * MS, k * MS)
+    np.testing.assert_allclose(e.joints.qdot, [2.0, 0.0], atol=1e-9)
+
+
+def test_a_geometry_for_other_muscles_is_refused(geometry_file):
+    with pytest.raises(ParameterError, match=r"no geometry for muscles \['soleus'\]"):
+        Engine.from_settings({**MUSCLES, "soleus": {"model": "1a"}}, settings(geometry_file))
+    with pytest.raises(ParameterError, match="not a muscle_ros geometry file"):
+        Engine.from_settings(MUSCLES, settings(geometry_file + ".missing"))
+    assert isinstance(Engine.from_settings(MUSCLES, settings(geometry_file)).joints, JointInputs)
