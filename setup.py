@@ -27,6 +27,7 @@ setup(
                  "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",
                  "mujoco"],
         "plot": ["matplotlib"],
+        "osim": ["opensim==4.6", "scipy"],  # muscle_fit_geometry (the node reads its files without OpenSim)
     },
     zip_safe=True,
     entry_points={
@@ -37,6 +38,7 @@ setup(
             "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
+            "muscle_fit_geometry = muscle_ros.fit_geometry:main",
         ],
     },
 )
