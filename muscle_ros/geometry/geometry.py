@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .spline import MAX_DIMENSIONS, clamp_pose, evaluate_splines, fit_coefficients
+from .spline import MAX_DIMENSIONS, evaluate_geometry, fit_coefficients, pack_table
 
 FORMAT = "muscle_ros.geometry/1"
 ARRAYS = ("ndim", "coords", "knot_offset", "knot_count", "knots", "coef_offset", "coef_stride", "coefs")
@@ -47,9 +47,10 @@ class Geometry:
         n, nq = len(self.muscle_names), len(self.coordinate_names)
         if self._arrays[0].shape != (n,) or self._arrays[1].shape != (n, MAX_DIMENSIONS):
             raise GeometryError(f"geometry arrays do not match its {n} muscles")
-        self._q = np.empty(nq)
         self.clamped = np.zeros(nq, np.uint8)  # per coordinate, of the last evaluation
-        self._work = np.empty((MAX_DIMENSIONS + 1, 4 ** MAX_DIMENSIONS))
+        ndim, coords, knot_offset, knot_count, self._knots, coef_offset, coef_stride, self._coefs = self._arrays
+        self._table = pack_table(ndim, coords, knot_offset, knot_count, coef_offset, coef_stride)
+        self._work = np.empty((MAX_DIMENSIONS + 3, 4 ** MAX_DIMENSIONS))
         self.evaluate(self.default)  # compile (or load the cached kernel) now, not in a tick
 
     # ---- construction ---------------------------------------------------------------------
@@ -139,10 +140,8 @@ class Geometry:
     def evaluate_into(self, q, lmt, moment_arms) -> bool:
         """evaluate() into preallocated arrays (the node's tick: no allocation); True if any
         coordinate was clamped."""
-        clamp_pose(np.asarray(q, float), self.lower, self.upper, self._q, self.clamped)
-        evaluate_splines(self._q, *self._arrays, lmt, moment_arms, self._work)
-        np.negative(moment_arms, out=moment_arms)
-        return bool(self.clamped.any())
+        return evaluate_geometry(np.asarray(q, float), self.lower, self.upper, self.clamped, self._table, self._knots,
+                                 self._coefs, lmt, moment_arms, self._work) > 0
 
     @staticmethod
     def lengthening_speed(moment_arms, qdot):

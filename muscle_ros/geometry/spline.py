@@ -49,106 +49,103 @@ def fit_coefficients(nodes: list, values: np.ndarray, breaks=None):
     return knots, coefficients
 
 
-@jit
-def _span(t, n_coef, x):
-    """Index s in [3, n_coef - 1] with t[s] <= x < t[s + 1] (the last span for x at the end)."""
-    lo, hi = DEGREE, n_coef
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if t[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+# Columns of the kernel's per-muscle integer table (pack_table): the spline's layout in one array.
+NDIM, COEF_OFFSET = 0, 1
+COORDS, KNOT_OFFSET, KNOT_COUNT, COEF_STRIDE = (2 + k * MAX_DIMENSIONS for k in range(4))
+TABLE_COLUMNS = 2 + 4 * MAX_DIMENSIONS
+
+
+def pack_table(ndim, coords, knot_offset, knot_count, coef_offset, coef_stride) -> np.ndarray:
+    """The kernel's table: per muscle, ndim, coefficient offset, then per coordinate its index in
+    q, knot offset, knot count and coefficient stride (MAX_DIMENSIONS columns each)."""
+    return np.ascontiguousarray(np.column_stack([ndim, coef_offset, coords, knot_offset, knot_count, coef_stride]), np.int64)
 
 
 @jit
-def _basis(t, s, x, b, db):
-    """The 4 non-zero cubic basis functions B_{s-3..s}(x) into b, their derivatives into db."""
-    left = np.empty(4)
-    right = np.empty(4)
-    n = np.zeros(4)
-    n2 = np.zeros(3)
-    n[0] = 1.0
-    for j in range(1, 4):
-        left[j] = x - t[s + 1 - j]
-        right[j] = t[s + j] - x
-        saved = 0.0
-        for r in range(j):
-            temp = n[r] / (right[r + 1] + left[j - r])
-            n[r] = saved + right[r + 1] * temp
-            saved = left[j - r] * temp
-        n[j] = saved
-        if j == 2:
-            n2[0], n2[1], n2[2] = n[0], n[1], n[2]  # degree 2: B_{s-2..s,2}
-    for k in range(4):
-        i = s - 3 + k  # dB_{i,3} = 3 (B_{i,2} / (t[i+3] - t[i]) - B_{i+1,2} / (t[i+4] - t[i+1]))
-        lower = n2[k - 1] / (t[i + 3] - t[i]) if k >= 1 else 0.0
-        upper = n2[k] / (t[i + 4] - t[i + 1]) if k <= 2 else 0.0
-        b[k] = n[k]
-        db[k] = 3.0 * (lower - upper)
+def evaluate_geometry(q, lower, upper, clamped, table, knots, coefs, lmt, moment_arms, work):
+    """At the pose q clamped to [lower, upper] (clamped[j] = 1 where coordinate j was outside):
+    L^MT [m] of every muscle into lmt and the moment arms r = -dL/dq into moment_arms (muscles x
+    coordinates, zero where a muscle does not span the coordinate). Returns the number of
+    coordinates clamped.
 
-
-@jit
-def evaluate_splines(q, ndim, coords, knot_offset, knot_count, knots, coef_offset, coef_stride, coefs, lmt, dl_dq, work):
-    """L^MT [m] of every muscle into lmt and dL/dq into dl_dq (muscles x coordinates, zeroed for
-    coordinates a muscle does not span), at the pose q (already inside every knot range).
-
-    Per muscle m: ndim[m] coordinates coords[m, :ndim[m]] (indices into q); coordinate d's knots
-    are knots[knot_offset[m, d] : + knot_count[m, d]]; the coefficient of local index (k_1..k_D) is
-    coefs[coef_offset[m] + sum_d k_d coef_stride[m, d]]. work: (MAX_DIMENSIONS + 1) x 4^MAX_DIMENSIONS.
+    Per muscle m (a row of `table`, see pack_table): coordinate d's knots are
+    knots[knot_offset : + knot_count]; the coefficient of local index (k_1..k_D) is
+    coefs[coef_offset + sum_d k_d coef_stride_d]. work: (MAX_DIMENSIONS + 3) x 4^MAX_DIMENSIONS.
     """
-    b = np.empty((MAX_DIMENSIONS, 4))
-    db = np.empty((MAX_DIMENSIONS, 4))
-    first = np.empty(MAX_DIMENSIONS, np.int64)
-    dl_dq[:, :] = 0.0
-    for m in range(ndim.shape[0]):
-        dims = ndim[m]
+    n_clamped = 0
+    for j in range(q.shape[0]):
+        clamped[j] = 0
+        if q[j] < lower[j]:
+            clamped[j] = 1
+        elif q[j] > upper[j]:
+            clamped[j] = 1
+        n_clamped += clamped[j]
+    b = work[MAX_DIMENSIONS + 1]  # b[4 d + k]: basis function k of coordinate d; db: its derivative
+    db = work[MAX_DIMENSIONS + 2]
+    moment_arms[:, :] = 0.0
+    for m in range(table.shape[0]):
+        dims = table[m, NDIM]
+        base = table[m, COEF_OFFSET]
         for d in range(dims):
-            t = knots[knot_offset[m, d]: knot_offset[m, d] + knot_count[m, d]]
-            x = q[coords[m, d]]
-            s = _span(t, knot_count[m, d] - DEGREE - 1, x)
-            _basis(t, s, x, b[d], db[d])
-            first[d] = s - DEGREE
+            x = min(max(q[table[m, COORDS + d]], lower[table[m, COORDS + d]]), upper[table[m, COORDS + d]])
+            o = table[m, KNOT_OFFSET + d]
+            # span s: t[s] <= x < t[s + 1], s in [3, n_coef - 1] (the last span at the right end)
+            lo, hi = DEGREE, table[m, KNOT_COUNT + d] - DEGREE - 1
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if knots[o + mid] <= x:
+                    lo = mid
+                else:
+                    hi = mid
+            t = o + lo  # knots[t] = t_s
+            # Cox-de Boor (Piegl & Tiller A2.2) unrolled for degree 3; a0..a2 = B_{s-2..s,2}
+            l1, l2, l3 = x - knots[t], x - knots[t - 1], x - knots[t - 2]
+            r1, r2, r3 = knots[t + 1] - x, knots[t + 2] - x, knots[t + 3] - x
+            temp = 1.0 / (r1 + l1)
+            n0, n1 = r1 * temp, l1 * temp
+            temp = n0 / (r1 + l2)
+            a0, saved = r1 * temp, l2 * temp
+            temp = n1 / (r2 + l1)
+            a1, a2 = saved + r2 * temp, l1 * temp
+            temp = a0 / (r1 + l3)
+            c0, saved = r1 * temp, l3 * temp
+            temp = a1 / (r2 + l2)
+            c1, saved2 = saved + r2 * temp, l2 * temp
+            temp = a2 / (r3 + l1)
+            c2, c3 = saved2 + r3 * temp, l1 * temp
+            # dB_{i,3} = 3 (B_{i,2} / (t_{i+3} - t_i) - B_{i+1,2} / (t_{i+4} - t_{i+1}))
+            p0 = 3.0 * a0 / (knots[t + 1] - knots[t - 2])
+            p1 = 3.0 * a1 / (knots[t + 2] - knots[t - 1])
+            p2 = 3.0 * a2 / (knots[t + 3] - knots[t])
+            k = 4 * d
+            b[k], b[k + 1], b[k + 2], b[k + 3] = c0, c1, c2, c3
+            db[k], db[k + 1], db[k + 2], db[k + 3] = -p0, p0 - p1, p1 - p2, p2
+            base += (lo - DEGREE) * table[m, COEF_STRIDE + d]
         n = 4 ** dims
         for i in range(n):  # gather the local 4^D block, the last coordinate fastest
-            rem, off = i, coef_offset[m]
+            rem, off = i, base
             for d in range(dims - 1, -1, -1):
-                off += (first[d] + (rem & 3)) * coef_stride[m, d]
+                off += (rem & 3) * table[m, COEF_STRIDE + d]
                 rem >>= 2
             work[0, i] = coefs[off]
         for d in range(dims - 1, -1, -1):  # contract coordinate d: value, dL/dq_d, and the dL/dq_c already formed
             n //= 4
+            k = 4 * d
             for i in range(n):
                 value = 0.0
                 slope = 0.0
-                for k in range(4):
-                    a = work[0, 4 * i + k]
-                    value += b[d, k] * a
-                    slope += db[d, k] * a
+                for kk in range(4):
+                    a = work[0, 4 * i + kk]
+                    value += b[k + kk] * a
+                    slope += db[k + kk] * a
                 for c in range(d + 1, dims):
                     acc = 0.0
-                    for k in range(4):
-                        acc += b[d, k] * work[1 + c, 4 * i + k]
+                    for kk in range(4):
+                        acc += b[k + kk] * work[1 + c, 4 * i + kk]
                     work[1 + c, i] = acc
                 work[0, i] = value
                 work[1 + d, i] = slope
         lmt[m] = work[0, 0]
         for d in range(dims):
-            dl_dq[m, coords[m, d]] = work[1 + d, 0]
-
-
-@jit
-def clamp_pose(q, lower, upper, out, clamped):
-    """out = q clamped to [lower, upper]; clamped[j] = 1 where coordinate j was outside."""
-    for j in range(q.shape[0]):
-        x = q[j]
-        if x < lower[j]:
-            out[j] = lower[j]
-            clamped[j] = 1
-        elif x > upper[j]:
-            out[j] = upper[j]
-            clamped[j] = 1
-        else:
-            out[j] = x
-            clamped[j] = 0
+            moment_arms[m, table[m, COORDS + d]] = -work[1 + d, 0]
+    return n_clamped
