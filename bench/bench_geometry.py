@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Benchmark of the geometry: one Geometry.evaluate_into (L^MT and every moment arm) per pose.
 
-    python bench/bench_geometry.py GEOMETRY.npz [--poses 2000] [--repeats 7] [--opensim MODEL.osim] [--json FILE]
+    python bench/bench_geometry.py GEOMETRY.npz [--poses 2000] [--repeats 7] [--opensim MODEL.osim]
+                                   [--engine-params PARAMS.yaml] [--json FILE]
 
 Poses inside the fit ranges (precomputed): a continuous motion sampled at 1 kHz (what the node
 sees) and independent random poses (each evaluation then misses the caches: the worst case); the
@@ -10,7 +11,9 @@ median over `repeats` runs. Printed beside it, from
 the same run: the floor (a geometry of no muscles: the call overhead every evaluation pays) and,
 with --opensim, OpenSim 4.6 on the same poses (Coordinate.setValue without enforcement,
 realizePosition, getLength of every muscle, no moment arms), so the figures are ratios on a
-shared, noisy machine. A script, not a test: it asserts nothing about timing.
+shared, noisy machine. With --engine-params, what joint space adds to the Engine's tick (the
+node's and muscle_replay's): joint_states, the geometry and the torques against musculotendon_state
+with the same values (engine_ticks; no ROS, no bank step). A script, not a test: it asserts nothing about timing.
 """
 from __future__ import annotations
 
@@ -40,12 +43,58 @@ def timed(run, n, repeats):
     return min(runs), float(np.median(runs))
 
 
+def engine_ticks(params_path, geometry_path, repeats, ticks=2000):
+    """What joint space adds to the engine's tick [us, median over repeats]: on_joint_states, the
+    geometry's evaluation and the torques, against on_lengths with the same L^MT and speeds
+    computed beforehand (the bank's step, common to both, is left out: it is the same work and
+    bench/bench_core.py times it)."""
+    import yaml
+
+    from muscle_ros.engine import Engine
+
+    doc = yaml.safe_load(open(params_path))
+    entry = next(iter(doc.values()))["ros__parameters"]
+    muscles = {m: entry["muscles"][m] for m in entry["muscle_names"]}
+    g = Geometry.load(geometry_path, muscles=list(muscles))
+    settings = {"input_mode": "excitation", "input_timeout": 0.1, "velocity_filter_time_constant": 0.01, "max_step": 0.002}
+    t = np.arange(ticks) * 1e-3
+    q = np.clip(g.default + 0.15 * (g.upper - g.lower) * np.sin(2 * np.pi * t)[:, None], g.lower, g.upper)
+    qdot = np.gradient(q, 1e-3, axis=0)
+    names, coords = list(muscles), g.coordinate_names
+    lmts, vmts = [], []
+    for k in range(ticks):
+        lmt, r = g.evaluate(q[k])
+        lmts.append(lmt)
+        vmts.append(g.lengthening_speed(r, qdot[k]))
+    force = np.full(len(names), 500.0)
+    joint = Engine.from_settings(muscles, {**settings, "geometry.file": geometry_path})
+    plain = Engine.from_settings(muscles, {**settings, "geometry.file": ""})
+
+    def with_geometry():
+        for k in range(ticks):
+            now = (k + 1) * 1_000_000
+            joint.on_joint_states(coords, q[k], qdot[k], now, now)
+            joint._lengths_from_joints(joint.stale_before(now))
+            joint.joints.torque(force)
+
+    def without():
+        for k in range(ticks):
+            now = (k + 1) * 1_000_000
+            plain.on_lengths(names, lmts[k], vmts[k], now, now)
+
+    with_geometry()
+    without()
+    return {"engine_tick_us": {"muscles": len(names), "with": [1e6 * x for x in timed(with_geometry, ticks, repeats)],
+                               "without": [1e6 * x for x in timed(without, ticks, repeats)]}}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("geometry")
     parser.add_argument("--poses", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--opensim", help="the model the geometry was fitted from: time OpenSim on the same poses")
+    parser.add_argument("--engine-params", help="a node params file whose muscles the geometry has: also time the engine's tick")
     parser.add_argument("--json")
     args = parser.parse_args(argv)
     g = Geometry.load(args.geometry)
@@ -111,6 +160,12 @@ def main(argv=None) -> int:
         print(f"| OpenSim 4.6: setValue, realizePosition, getLength (lengths only) | {results['opensim_us'][0]:.1f} | "
               f"{results['opensim_us'][1]:.1f} |")
         print(f"\nOpenSim / geometry (medians): {results['opensim_us'][1] / results['evaluate_us'][1]:.0f}x")
+    if args.engine_params:
+        results.update(engine_ticks(args.engine_params, args.geometry, args.repeats))
+        e = results["engine_tick_us"]
+        print(f"\nEngine inputs per tick, {e['muscles']} muscles ({args.engine_params}): musculotendon_state (on_lengths) "
+              f"{e['without'][1]:.1f} us; joint_states + geometry + torques {e['with'][1]:.1f} us (medians); "
+              f"what joint space adds at 1 kHz: {0.1 * (e['with'][1] - e['without'][1]):.2f} points of one core")
     if args.json:
         write_json(args.json, {"cpu": cpu_model()}, [results])
     return 0

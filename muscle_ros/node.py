@@ -104,7 +104,7 @@ class MuscleNode(Node):
         self.pub_force = self.create_publisher(JointState, "tendon_force", OUTPUT_QOS)
         self.pub_state = self.create_publisher(JointState, "muscle_state", OUTPUT_QOS)
         self.pub_details = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in DETAIL_TOPICS]
-        self.pub_geometry = [self.create_publisher(JointState, t, OUTPUT_QOS) for t in GEOMETRY_ROLES] if self.engine.joints else []
+        self.pub_geometry = {t: self.create_publisher(JointState, t, OUTPUT_QOS) for t in GEOMETRY_ROLES} if self.engine.joints else {}
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(SetBool, "~/record", self._on_record)
@@ -236,8 +236,8 @@ class MuscleNode(Node):
             if self.recorder is not None:
                 self.recorder.record(role, data, tick.time_ns)
         if self.pub_geometry:
-            for pub, (role, data) in zip(self.pub_geometry, geometry_outputs(tick.time_ns, self.engine.joints)):
-                pub.publish(data)
+            for role, data in geometry_outputs(tick.time_ns, self.engine.joints, self.settings["publish_details"]):
+                self.pub_geometry[role].publish(data)
                 if self.recorder is not None:
                     self.recorder.record(role, data, tick.time_ns)
 
@@ -254,7 +254,7 @@ class MuscleNode(Node):
         topics = {self.settings["input_mode"]: self.sub_drive.topic_name, self.length_role: self.sub_lengths.topic_name,
                   "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
                   **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
-                  **{role: pub.topic_name for role, pub in zip(GEOMETRY_ROLES, self.pub_geometry)},
+                  **{role: pub.topic_name for role, pub in self.pub_geometry.items()},
                   CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
         self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(),
                                      parameter_snapshot(self.settings, self.engine, self.get_parameter("use_sim_time").value),

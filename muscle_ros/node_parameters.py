@@ -16,7 +16,7 @@ NODE_PARAMETERS = {
     "input_timeout": (0.1, False, "age [s] beyond which an input is stale (excitation -> 0, length held)"),
     "velocity_filter_time_constant": (0.01, False, "low-pass [s] on dL^MT/dt differentiated from stamped lengths"),
     "max_step": (0.002, False, "longest integration step [s]; slower ticks take substeps"),
-    "publish_details": (True, False, "also publish muscle_activation, pennation_angle, active_fiber_force, passive_fiber_force"),
+    "publish_details": (True, False, "also publish muscle_activation, pennation_angle, active_fiber_force, passive_fiber_force (and musculotendon_geometry with a geometry)"),
     "diagnostics_period": (1.0, True, "period [s] of /diagnostics"),
     "lock_parameters": (False, True, "reject every runtime parameter change (muscle parameters, rate_hz, ...)"),
     "record.path": ("", False, "bag directory to record to ('' = not recording); also ~/record"),

@@ -68,20 +68,23 @@ def encode_outputs(time_ns: int, names, arrays) -> list:
     return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, fields in arrays]
 
 
-def geometry_arrays(joints) -> list:
+def geometry_arrays(joints, publish_details: bool = True) -> list:
     """[(role, names, (position, velocity, effort))] of the GEOMETRY_ROLES after a tick:
     joint_torque (name = coordinates; position, velocity of the pose used and effort = tau, in the
     driver's convention) and musculotendon_geometry (name = muscles; position L^MT [m], velocity
-    dL^MT/dt [m/s])."""
+    dL^MT/dt [m/s]; a detail topic: only with publish_details)."""
     q, qdot = joints.pose_used()
-    return [("joint_torque", joints.names, (q, qdot, joints.last_torque)),
-            ("musculotendon_geometry", joints.geometry.muscle_names, (joints.lmt.copy(), joints.vmt.copy(), _EMPTY))]
+    out = [("joint_torque", joints.names, (q, qdot, joints.last_torque))]
+    if publish_details:
+        out.append(("musculotendon_geometry", joints.geometry.muscle_names, (joints.lmt.copy(), joints.vmt.copy(), _EMPTY)))
+    return out
 
 
-def geometry_outputs(time_ns: int, joints) -> list:
+def geometry_outputs(time_ns: int, joints, publish_details: bool = True) -> list:
     """[(role, CDR JointState bytes)] of geometry_arrays(), stamped with the tick's time."""
     sec, nsec = divmod(time_ns, 1_000_000_000)
-    return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, names, fields in geometry_arrays(joints)]
+    return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields))
+            for role, names, fields in geometry_arrays(joints, publish_details)]
 
 
 def parameter_snapshot(settings: dict, engine, use_sim_time: bool) -> dict:

@@ -312,9 +312,10 @@ class Replayer:
             for role, data in encode_outputs(now_ns, self.engine.names, arrays):
                 self._write(role, data, now_ns)
         if self.engine.joints is not None:
-            arrays += [(role, fields) for role, _, fields in geometry_arrays(self.engine.joints)]
+            details = self.settings["publish_details"]
+            arrays += [(role, fields) for role, _, fields in geometry_arrays(self.engine.joints, details)]
             if self.writer is not None:
-                for role, data in geometry_outputs(now_ns, self.engine.joints):
+                for role, data in geometry_outputs(now_ns, self.engine.joints, details):
                     self._write(role, data, now_ns)
         return dict(arrays)
 

@@ -21,7 +21,7 @@ DATA = Path(__file__).parent / "data" / "walking"
 def params_file(path: Path, geometry: str = "") -> Path:
     doc = yaml.safe_load((DATA / "gait10dof18musc_thelen.yaml").read_text())
     entry = doc["/**"]["ros__parameters"]
-    entry.update({"rate_hz": 1000.0, "input_timeout": 0.1, "publish_details": False})
+    entry.update({"rate_hz": 1000.0, "input_timeout": 0.1, "publish_details": bool(geometry)})
     if geometry:
         entry["geometry"] = {"file": geometry}
     path.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": entry}}, sort_keys=False))
