@@ -17,14 +17,13 @@ import math
 import numpy as np
 
 from .core import ParameterError
+from .engine import MISMATCHED_LENGTHS, NEVER, NON_FINITE
 from .geometry import Geometry, GeometryError
 
-NEVER = -(2**62)  # same as engine.NEVER: an input that never arrived
+# Rejection and clamping reasons, counted in Engine.counts beside the engine's own.
 UNKNOWN_COORDINATE = "unknown_coordinate_name"
 DUPLICATE_COORDINATE = "duplicate_coordinate_name"
 POSE_CLAMPED = "pose_clamped_to_fit_range"
-NON_FINITE = "non_finite_value"
-MISMATCHED_LENGTHS = "mismatched_array_lengths"
 
 
 def load_geometry(path: str, muscle_names) -> Geometry:
