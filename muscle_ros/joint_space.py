@@ -24,6 +24,8 @@ from .geometry import Geometry, GeometryError
 UNKNOWN_COORDINATE = "unknown_coordinate_name"
 DUPLICATE_COORDINATE = "duplicate_coordinate_name"
 POSE_CLAMPED = "pose_clamped_to_fit_range"
+SPEED_CLAMPED = "joint_speed_clamped"
+MAX_JOINT_SPEED = 1000.0  # [rad/s or m/s] faster joint speeds are clamped (and counted): no human joint comes near
 
 
 def load_geometry(path: str, muscle_names) -> Geometry:
@@ -137,6 +139,10 @@ class JointInputs:
             qdot = self.sign[idx] * velocities[pos][~bad]
         else:
             qdot = self._differentiate(idx, q, stamp_ns if stamp_ns > 0 else now_ns)
+        fast = np.abs(qdot) > MAX_JOINT_SPEED
+        if fast.any():
+            counts[SPEED_CLAMPED] += int(np.count_nonzero(fast))
+            qdot = np.clip(qdot, -MAX_JOINT_SPEED, MAX_JOINT_SPEED)
         self.q[idx] = q
         self.qdot[idx] = qdot
         self.time[idx] = now_ns
@@ -146,7 +152,9 @@ class JointInputs:
         prev = self._stamp[idx]
         dt = (stamp_ns - prev) * 1e-9
         fresh = (prev != NEVER) & (dt > 0.0)
-        raw = np.where(fresh, (q - self.q[idx]) / np.where(fresh, dt, 1.0), 0.0)
+        with np.errstate(over="ignore"):
+            raw = np.where(fresh, (q - self.q[idx]) / np.where(fresh, dt, 1.0), 0.0)
+        raw = np.clip(raw, -MAX_JOINT_SPEED, MAX_JOINT_SPEED)
         alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
         self._stamp[idx] = np.maximum(prev, stamp_ns)
         return self.qdot[idx] + alpha * (raw - self.qdot[idx])

@@ -146,3 +146,23 @@ def test_a_geometry_for_other_muscles_is_refused(geometry_file):
     with pytest.raises(ParameterError, match="not a muscle_ros geometry file"):
         Engine.from_settings(MUSCLES, settings(geometry_file + ".missing"))
     assert isinstance(Engine.from_settings(MUSCLES, settings(geometry_file)).joints, JointInputs)
+
+
+def test_garbage_joint_states_never_give_a_non_finite_force_or_torque(geometry_file):
+    """Random names, huge, infinite and NaN values, empty and mismatched arrays: every tick's
+    forces and torques stay finite (the README's rule: bad input never produces NaN or inf)."""
+    rng = np.random.default_rng(3)
+    e = Engine.from_settings(MUSCLES, settings(geometry_file))
+    pool = ["knee", "ankle", "hip", "", "knee"]
+    values = [0.0, -1.0, 1e308, -1e308, np.inf, -np.inf, np.nan, 5.0, -0.3]
+    for k in range(1, 400):
+        n = int(rng.integers(0, 4))
+        names = list(rng.choice(pool, n))
+        q = list(rng.choice(values, n + int(rng.integers(0, 2))))
+        qdot = list(rng.choice(values, int(rng.choice([0, n, n + 1]))))
+        e.on_drive(list(MUSCLES), [0.5, 0.5], k * MS)
+        e.on_joint_states(names, q, qdot, int(rng.integers(0, 2)) * k * MS, k * MS)
+        t = e.tick(k * MS, 1e-3)
+        assert np.all(np.isfinite(t.outputs.tendon_force)) and np.all(np.isfinite(t.joint_torque))
+        assert np.all(np.isfinite(e.lmt)) and np.all(np.isfinite(e.vmt))
+    assert e.counts["non_finite_value"] > 0 and e.counts["pose_clamped_to_fit_range"] > 0 and e.counts["joint_speed_clamped"] > 0
