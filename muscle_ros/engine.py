@@ -232,6 +232,8 @@ class Engine:
     def reset(self) -> BankOutputs:
         """Every muscle back to equilibrium for the current inputs (activation from excitation 0
         or from the current activation input)."""
+        if self.joints is not None:
+            self._lengths_from_joints(NEVER)  # the lengths at the joint states held now (they may have come between ticks)
         a = self.drive if self.bank.input_mode == "activation" else None
         return self.bank.reset(self.lmt, self.vmt, a)
 

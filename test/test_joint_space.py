@@ -166,3 +166,14 @@ def test_garbage_joint_states_never_give_a_non_finite_force_or_torque(geometry_f
         assert np.all(np.isfinite(t.outputs.tendon_force)) and np.all(np.isfinite(t.joint_torque))
         assert np.all(np.isfinite(e.lmt)) and np.all(np.isfinite(e.vmt))
     assert e.counts["non_finite_value"] > 0 and e.counts["pose_clamped_to_fit_range"] > 0 and e.counts["joint_speed_clamped"] > 0
+
+
+def test_reset_uses_the_joint_states_received_since_the_last_tick(geometry_file):
+    """~/reset (and a managed node's activation) starts at equilibrium at the pose held now."""
+    e = Engine.from_settings(MUSCLES, settings(geometry_file))
+    drive(e, [-1.0, 0.0], [0.0, 0.0], MS)
+    e.tick(MS, 1e-3)
+    e.on_joint_states(["knee", "ankle"], [-0.2, 0.3], [0.0, 0.0], 0, 2 * MS)  # no tick since
+    e.reset()
+    expected, _ = Geometry.load(geometry_file, muscles=list(MUSCLES)).evaluate([-0.2, 0.3])
+    np.testing.assert_array_equal(e.lmt, expected)
