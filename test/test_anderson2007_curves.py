@@ -9,8 +9,7 @@ from muscle_ros.core import anderson2007 as seed
 P = None  # the seed's curves take no per-muscle shape parameters
 
 
-class Tendon:
-    fmax_tendon_strain = np.array([32e6 / 1.2e9])
+Tendon = None  # a muscle with anderson2007's defaults: fmax_tendon_strain = 32e6 / 1.2e9 (Eq 35)
 
 
 @pytest.mark.parametrize("lN, expected", [(1.0, 1.0), (0.5, 0.1146), (1.5, 0.1146), (0.8, 0.8705), (1.2, 0.8705)])

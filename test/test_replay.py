@@ -101,9 +101,15 @@ def test_golden_recordings_cover_models_curves_modes_and_events():
         assert all(decode_joint_state(m.data).velocity.size == 0 for m in r.messages(topics=["/musculotendon_state"]))
 
 
-def test_a_changed_model_constant_fails_verify_with_the_worst_error(monkeypatch, tmp_path, capsys):
-    from muscle_ros.core import anderson2007
-    monkeypatch.setattr(anderson2007, "_FL_NEG", np.array(-17.0))  # Eq 10's 17.33 (FL_SHAPE), as used
+def test_a_changed_model_fails_verify_with_the_worst_error(monkeypatch, tmp_path, capsys):
+    from muscle_ros.core import bank, rows
+
+    def stronger(dicts):  # every muscle's F_o 0.1 % higher than its parameters say
+        r = rows.parameter_rows(dicts)
+        r[:, rows.FO] *= 1.001
+        return r
+
+    monkeypatch.setattr(bank, "parameter_rows", stronger)
     status, out, err = run(capsys, GOLDEN / "all_models", "--verify", "--output", tmp_path / "out")
     assert status == 1
     worst = err.split("worst: ")[1].splitlines()[0]

@@ -9,16 +9,21 @@ a and lets u below min_activation drive the state further down; the force is the
 """
 from __future__ import annotations
 
-import numpy as np
+import math
+
+from ..jit import jit
 
 
+@jit
 def time_constant(a, u, tau_act, tau_deact):
-    """tau(a, u) [s] of Thelen 2003 (OpenSim 4.6), vectorised."""
+    """tau(a, u) [s] of Thelen 2003 (OpenSim 4.6)."""
     scale = 0.5 + 1.5 * a
-    rising = u > a
-    return rising * (tau_act * scale) + (~rising) * (tau_deact / scale)
+    if u > a:
+        return tau_act * scale
+    return tau_deact / scale
 
 
+@jit
 def exponential_midpoint(a, u, h, tau_act, tau_deact):
     """Decay rate 1/tau [1/s] frozen at the step's midpoint, for a(s) = u + (a - u) exp(-s rate).
 
@@ -26,5 +31,5 @@ def exponential_midpoint(a, u, h, tau_act, tau_deact):
     overshooting it, at any step h [s]. `u` must already be clamped to [min_activation, 1].
     """
     rate0 = 1.0 / time_constant(a, u, tau_act, tau_deact)
-    a_mid = u + (a - u) * np.exp(-0.5 * h * rate0)
+    a_mid = u + (a - u) * math.exp(-0.5 * h * rate0)
     return 1.0 / time_constant(a_mid, u, tau_act, tau_deact)

@@ -1,23 +1,15 @@
 """The seed's curves (Anderson 2007), normalised, each returned with its derivative.
 
-Every curve family module has the same five functions, vectorised over muscles; `p` holds the
-group's parameters as arrays (attributes named as in params.py):
-
-- active_force_length(lN, p) -> (F_L, dF_L/dlN)          lN = L^M / L_o^M
-- passive_force_length(lN, p) -> (F_PE/F_o, d/dlN)
-- tendon_force_length(strain, p) -> (F^T/F_o, d/dstrain)  strain = L^T / L_s^T - 1
-- force_velocity(vN, a, p) -> F_V                         vN = dL^M/dt / (V_max L_o^M), lengthening > 0
-- fiber_velocity(ft, a, p) -> (vN, dvN/dft)              ft = F~ of Eq 43, the inverse of force_velocity
-
-These run several times per muscle-bank step (core/elastic.py's Newton), so they are written for
-few numpy calls: constants are folded and held as 0-d arrays (numpy combines an array with a 0-d
-array ~0.15 µs faster than with a Python float at N = 100).
+Compiled scalar functions with the interface of curves.py (`q`, the muscle's parameter row, is
+read only for the tendon's strain at F_o); the long names are the same curves over arrays.
 """
 from __future__ import annotations
 
 import math
 
-import numpy as np
+from ..jit import jit
+from .elementwise import elementwise
+from .rows import E0
 
 NAME = "anderson2007"
 
@@ -28,48 +20,53 @@ PE_SCALE, PE_RATE, PE_SHIFT = 3e4, 6.0, 3.2  # Eq 12
 # and continued linearly (C1) outside, so that every F~ gives a finite velocity.
 FV_INVERSE_BAND = (0.05 * FV_MAX, 0.95 * FV_MAX)
 
-# The same constants as 0-d arrays, folded: Eq 12 is exp(6 lN + ln 3e4 - 6 * 3.2).
-_ZERO, _ONE = np.array(0.0), np.array(1.0)
-_FL_NEG, _FL_SLOPE = np.array(-FL_SHAPE), np.array(-3.0 * FL_SHAPE)
-_PE_RATE, _PE_OFFSET = np.array(PE_RATE), np.array(math.log(PE_SCALE) - PE_RATE * PE_SHIFT)
-_FV_MAX = np.array(FV_MAX)
-_FV_LO, _FV_HI = (np.array(b) for b in FV_INVERSE_BAND)
+# Folded constants: Eq 12 is exp(6 lN + ln 3e4 - 6 * 3.2).
+_FL_NEG, _FL_SLOPE = -FL_SHAPE, -3.0 * FL_SHAPE
+_PE_OFFSET = math.log(PE_SCALE) - PE_RATE * PE_SHIFT
+_FV_LO, _FV_HI = FV_INVERSE_BAND
 
 
-def active_force_length(lN, p):
+@jit
+def active_fl(lN, q):
     """Eq 10, with its misprints corrected (ERRATA): F_L = exp(-17.33 |lN - 1|^3)."""
-    d = lN - _ONE
-    ad = np.abs(d)
-    d_ad = d * ad
-    f = np.exp(d_ad * d * _FL_NEG)  # d |d| d = |d|^3
+    d = lN - 1.0
+    d_ad = d * abs(d)
+    f = math.exp(d_ad * d * _FL_NEG)  # d |d| d = |d|^3
     return f, d_ad * f * _FL_SLOPE
 
 
-def passive_force_length(lN, p):
+@jit
+def passive_fl(lN, q):
     """Eq 12 divided by F_o: 3e4 exp(6 (lN - 3.2)); never zero (5.6 % of F_o at L_o)."""
-    f = np.exp(lN * _PE_RATE + _PE_OFFSET)
-    return f, f * _PE_RATE
+    f = math.exp(lN * PE_RATE + _PE_OFFSET)
+    return f, f * PE_RATE
 
 
-def derived(p):
-    """Parameter-only constants of these curves (none: their shapes are fixed)."""
-    return {}
-
-
-def tendon_force_length(strain, p):
+@jit
+def tendon_fl(strain, q):
     """Eqs 30-35 divided by F_o: linear tendon, strain / fmax_tendon_strain; slack (0) below L_s."""
-    e0 = p.fmax_tendon_strain
-    return np.maximum(strain, _ZERO) / e0, (strain > _ZERO) / e0
+    if strain > 0.0:
+        return strain / q[E0], 1.0 / q[E0]
+    return 0.0, 0.0
 
 
-def force_velocity(vN, a, p):
+@jit
+def fv(vN, a, q):
     """Eq 11 as printed: F_V = 1.8 - 1.8 / (1 + exp(vN)); F_V(0) = 0.9 (not 1)."""
-    return FV_MAX - FV_MAX / (1.0 + np.exp(vN))
+    return FV_MAX - FV_MAX / (1.0 + math.exp(vN))
 
 
-def fiber_velocity(ft, a, p):
+@jit
+def fv_inverse(ft, a, q):
     """Inverse of Eq 11 (replaces Eq 45): vN = ln(F~ / (1.8 - F~)), linear outside FV_INVERSE_BAND."""
-    fc = np.minimum(np.maximum(ft, _FV_LO), _FV_HI)
-    rest = _FV_MAX - fc
-    slope = _FV_MAX / (fc * rest)
-    return np.log(fc / rest) + slope * (ft - fc), slope
+    fc = min(max(ft, _FV_LO), _FV_HI)
+    rest = FV_MAX - fc
+    slope = FV_MAX / (fc * rest)
+    return math.log(fc / rest) + slope * (ft - fc), slope
+
+
+active_force_length = elementwise(active_fl)
+passive_force_length = elementwise(passive_fl)
+tendon_force_length = elementwise(tendon_fl)
+force_velocity = elementwise(fv)
+fiber_velocity = elementwise(fv_inverse)

@@ -1,20 +1,29 @@
-"""Pennation at constant width (seed Eqs 3-6, 16-22), vectorised.
+"""Pennation at constant width (seed Eqs 3-6, 16-22).
 
 w = L_o^M sin(alpha_o) (Eq 4) stays constant (Eq 3: w = L^M sin alpha). Models without pennation
 ('a' models) use w = 0, for which every formula below reduces to the unpennated one.
 """
 from __future__ import annotations
 
-import numpy as np
+import math
+
+from ..jit import jit
 
 TINY_LENGTH = 1e-300  # keeps 0/0 finite for an unpennated, slack rigid musculotendon
 
 
 def width(optimal_fiber_length, pennation_angle_at_optimal):
     """Eq 4: w = L_o^M sin(alpha_o) [m]."""
-    return optimal_fiber_length * np.sin(pennation_angle_at_optimal)
+    return optimal_fiber_length * math.sin(pennation_angle_at_optimal)
 
 
+def minimum_fiber_length(optimal_fiber_length, w, maximum_pennation_angle):
+    """Shortest fibre allowed for an elastic tendon [m]: where alpha reaches its maximum (OpenSim's
+    clamp), and never below 1 % of L_o (an unpennated fibre cannot reach zero length)."""
+    return max(w / math.sin(maximum_pennation_angle), 0.01 * optimal_fiber_length)
+
+
+@jit
 def rigid_tendon(lmt, vmt, tendon_slack_length, w):
     """Fibre length L^M [m], cos(alpha) and fibre velocity [m/s] for an inextensible tendon.
 
@@ -22,14 +31,7 @@ def rigid_tendon(lmt, vmt, tendon_slack_length, w):
     Eq 6); dL^M/dt = dL^MT/dt cos(alpha) (Eq 22). A slack musculotendon (L^MT <= L_s) has
     cos(alpha) = 0, so it transmits no force.
     """
-    along = np.maximum(lmt - tendon_slack_length, 0.0)
-    fiber_length = np.maximum(np.sqrt(w * w + along * along), TINY_LENGTH)
+    along = max(lmt - tendon_slack_length, 0.0)
+    fiber_length = max(math.sqrt(w * w + along * along), TINY_LENGTH)
     cos_alpha = along / fiber_length
     return fiber_length, cos_alpha, vmt * cos_alpha
-
-
-def minimum_fiber_length(optimal_fiber_length, w, maximum_pennation_angle):
-    """Shortest fibre allowed for an elastic tendon [m]: where alpha reaches its maximum (OpenSim's
-    clamp), and never below 1 % of L_o (an unpennated fibre cannot reach zero length)."""
-    return np.maximum(w / np.sin(maximum_pennation_angle), 0.01 * optimal_fiber_length)
-
