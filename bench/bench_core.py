@@ -25,6 +25,7 @@ import shlex
 import sys
 import time
 
+import numba
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -154,11 +155,12 @@ def main(argv=None):
     machine = {
         "cpu": cpu_model(),
         "numpy": np.__version__,
+        "numba": numba.__version__,
         "python": platform.python_version(),
         "command": command,
         "rate_hz": RATE,
     }
-    print(f"CPU: {machine['cpu']}  |  numpy {machine['numpy']}  |  Python {machine['python']}")
+    print(f"CPU: {machine['cpu']}  |  numpy {machine['numpy']}  |  numba {machine['numba']}  |  Python {machine['python']}")
     print(f"Reproduce (from the repository root): `{command}`")
     print()
     print("| curves | model | N | min [µs/step] | median [µs/step] | max [µs/step] | muscle-steps/s |")

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
-
 import numpy as np
 
 from . import kernel
@@ -14,6 +12,7 @@ from .params import ParameterError, validate_muscle
 from .rows import KIND_BY_MODEL, MAX_LENGTH_FACTOR, Parameters, parameter_rows  # noqa: F401
 
 DEFAULT_MAX_STEP = 0.002  # [s]
+_FLOAT = np.dtype(float)
 
 
 def curve_family(name):
@@ -28,24 +27,29 @@ def curve_parameters(dicts) -> Parameters:
     return Parameters.of(dicts)
 
 
-@dataclass
 class BankOutputs:
-    """Per-muscle results of a step, SI units, in the bank's muscle order."""
+    """Per-muscle results of a step, SI units, in the bank's muscle order: one attribute per name
+    of FIELDS (a row of the kernel's output buffer, `buffer`), and `input_flags` (bits
+    DRIVE_CLAMPED ... FORCE_HELD).
 
-    tendon_force: np.ndarray  # F^T [N]
-    fiber_length: np.ndarray  # L^M [m]
-    fiber_velocity: np.ndarray  # dL^M/dt [m/s], lengthening > 0
-    activation: np.ndarray  # a [1]
-    pennation_angle: np.ndarray  # alpha [rad]
-    active_fiber_force: np.ndarray  # F^CE [N], along the fibre
-    passive_fiber_force: np.ndarray  # F^PE [N], along the fibre
-    input_flags: np.ndarray = field(default=None)  # bits DRIVE_CLAMPED ... FORCE_HELD
+    tendon_force F^T [N]; fiber_length L^M [m]; fiber_velocity dL^M/dt [m/s], lengthening > 0;
+    activation a [1]; pennation_angle alpha [rad]; active_fiber_force F^CE [N] and
+    passive_fiber_force F^PE [N], along the fibre.
+    """
 
     FIELDS = kernel.OUTPUTS
+    __slots__ = ("buffer", "input_flags")
+
+    def __init__(self, buffer: np.ndarray, input_flags: np.ndarray):
+        self.buffer = buffer
+        self.input_flags = input_flags
+
+    def __repr__(self):
+        return "BankOutputs(" + ", ".join(f"{k}={getattr(self, k)!r}" for k in (*self.FIELDS, "input_flags")) + ")"
 
 
-# MuscleBank builds BankOutputs positionally from the kernel's output rows, in FIELDS order.
-assert BankOutputs.FIELDS == tuple(f.name for f in fields(BankOutputs))[: len(BankOutputs.FIELDS)]
+for _row, _name in enumerate(BankOutputs.FIELDS):
+    setattr(BankOutputs, _name, property(lambda self, row=_row: self.buffer[row]))
 
 
 class MuscleBank:
@@ -79,6 +83,8 @@ class MuscleBank:
         self.params = params
         self._rows = parameter_rows(list(params.values()))
         self._state = np.zeros((len(params), len(kernel.STATE)))
+        self._shape = (len(params),)
+        self._out_shape = (len(kernel.OUTPUTS), len(params))
 
     @property
     def size(self) -> int:
@@ -93,10 +99,13 @@ class MuscleBank:
         return self._column("tendon_slack_length") + np.sqrt(np.maximum(lo * lo - w * w, 0.0))
 
     def _vector(self, x):
-        """x as a new contiguous float array of one value per muscle (a scalar is broadcast)."""
+        """x as a contiguous float array of one value per muscle (a scalar is broadcast; the kernel
+        only reads it)."""
+        if type(x) is np.ndarray and x.dtype == _FLOAT and x.shape == self._shape and x.flags.c_contiguous:
+            return x
         x = np.array(x, float)
-        if x.shape != (self.size,):
-            x = np.ascontiguousarray(np.broadcast_to(x, (self.size,)))
+        if x.shape != self._shape:
+            x = np.ascontiguousarray(np.broadcast_to(x, self._shape))
         return x
 
     # ---- state ----------------------------------------------------------------------------
@@ -114,7 +123,7 @@ class MuscleBank:
         out = np.empty((len(kernel.OUTPUTS), self.size))
         kernel.reset(self._rows, self._state, lmt, vmt, a, out, np.zeros_like(out))
         self._last = out
-        return BankOutputs(*out, input_flags=np.zeros(self.size, np.uint8))
+        return BankOutputs(out, np.zeros(self.size, np.uint8))
 
     def state(self) -> dict:
         """Integrator state per muscle name: activation and (elastic tendon) fibre length [m]."""
@@ -125,13 +134,12 @@ class MuscleBank:
     def step(self, dt: float, drive, lmt, vmt) -> BankOutputs:
         """Advance all muscles by dt [s] with inputs held at these values (bank order):
         drive = excitation or activation in [0, 1], lmt = L^MT [m], vmt = dL^MT/dt [m/s]."""
-        n = self.size
-        out = np.empty((len(kernel.OUTPUTS), n))
-        flags = np.empty(n, np.uint8)
+        out = np.empty(self._out_shape)
+        flags = np.empty(self._shape, np.uint8)
         kernel.step(self._rows, self._state, self._vector(drive), self._vector(lmt), self._vector(vmt),
                     float(dt), self.max_step, self._excitation, out, flags, self._last)
         self._last = out
-        return BankOutputs(*out, input_flags=flags)
+        return BankOutputs(out, flags)
 
     # ---- runtime changes ------------------------------------------------------------------
     def set_parameters(self, changes: dict):
