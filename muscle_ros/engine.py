@@ -70,7 +70,7 @@ class Engine:
         self.length_time = np.full(n, NEVER, np.int64)
         self._stamp = np.full(n, NEVER, np.int64)  # stamp of the last length, for differentiation
         self.rejected_per_muscle = np.zeros(n, np.int64)
-        self._first_length = False
+        self._first_input = np.zeros(n, bool)  # a first drive or length arrived since the last tick
         self.last_tick_ns: int | None = None
 
     @classmethod
@@ -130,6 +130,7 @@ class Engine:
         if clamped.any():
             self.counts[CLAMPED] += int(np.count_nonzero(clamped))
             v = np.minimum(np.maximum(v, 0.0), 1.0)
+        self._first_input[idx[self.drive_time[idx] == NEVER]] = True
         self.drive[idx] = v
         self.drive_time[idx] = now_ns
 
@@ -152,8 +153,7 @@ class Engine:
         else:
             idx, L = idx[ok], L[ok]
             V = self._differentiate(idx, L, stamp_ns if stamp_ns > 0 else now_ns)
-        if np.any(self.length_time[idx] == NEVER):
-            self._first_length = True
+        self._first_input[idx[self.length_time[idx] == NEVER]] = True
         self.lmt[idx] = L
         self.vmt[idx] = V
         self.length_time[idx] = now_ns
@@ -185,11 +185,13 @@ class Engine:
         length_stale = (self.length_time < limit) & ~length_missing
         drive = np.where(drive_stale, 0.0, self.drive)
         vmt = np.where(length_stale, 0.0, self.vmt)
-        if self._first_length:
-            # a muscle's first length: start it (and the bank) at equilibrium there
-            self._first_length = False
+        if self._first_input.any():
+            # a muscle's first inputs: start the bank at equilibrium there, that muscle with
+            # da/dt = 0 (activation = its drive), the others keeping their activation
             state = self.bank.state()
-            self.bank.reset(self.lmt, vmt, [state[name]["activation"] for name in self.names])
+            kept = np.array([state[name]["activation"] for name in self.names])
+            self.bank.reset(self.lmt, vmt, np.where(self._first_input, drive, kept))
+            self._first_input[:] = False
         out = self.bank.step(dt, drive, self.lmt, vmt)
         return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing)
 
@@ -198,10 +200,12 @@ class Engine:
         return now_ns - int(min(self.input_timeout * 1e9, 2.0**62))
 
     def reset(self) -> BankOutputs:
-        """Every muscle back to equilibrium for the current inputs (activation from excitation 0
-        or from the current activation input)."""
-        a = self.drive if self.bank.input_mode == "activation" else None
-        return self.bank.reset(self.lmt, self.vmt, a)
+        """Every muscle back to equilibrium for the current inputs, with da/dt = 0: activation =
+        the current excitation (or activation input), clamped to [min_activation, 1], 0 if stale."""
+        drive = self.drive
+        if self.last_tick_ns is not None:
+            drive = np.where(self.drive_time < self.stale_before(self.last_tick_ns), 0.0, drive)
+        return self.bank.reset(self.lmt, self.vmt, drive)
 
     # ---- parameters -----------------------------------------------------------------------
     def set_parameters(self, changes: dict) -> None:

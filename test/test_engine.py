@@ -1,5 +1,5 @@
 """The engine's input rules (no ROS): zero-order hold, staleness, rejection and clamping,
-velocity from stamped lengths, first-length equilibrium."""
+velocity from stamped lengths, equilibrium at the first inputs and on reset."""
 import math
 
 import numpy as np
@@ -87,9 +87,62 @@ def test_first_length_starts_elastic_muscles_at_equilibrium():
     e.on_lengths(["a", "b"], [0.5, 0.33], [0.0, 0.0], 1 * MS, 1 * MS)
     first = e.tick(2 * MS, 1e-3).outputs.tendon_force[1]
     later = [e.tick((2 + k) * MS, 1e-3).outputs.tendon_force[1] for k in range(1, 50)]
-    # activation moves from min_activation towards 0.3 (the input is linear per step), but the
-    # fibre never starts far from equilibrium: no tendon-force spike from the nominal length
+    # the fibre never starts far from equilibrium: no tendon-force spike from the nominal length
     assert np.all(np.diff([first, *later]) >= -1e-9)
+
+
+ELASTIC_LMT = [0.5, 0.31]
+
+
+def steady_force(u):
+    """Tendon force [N] of MUSCLES held at ELASTIC_LMT with activation u: the core's equilibrium
+    (dF^T/dt = 0, Eq 37) at da/dt = 0, what a trial that started long before shows."""
+    return E.MuscleBank(MUSCLES).reset(ELASTIC_LMT, [0.0, 0.0], u).tendon_force
+
+
+@pytest.mark.parametrize("lengths_first", [True, False])
+def test_a_trial_starting_mid_motion_has_the_right_force_from_its_first_tick(lengths_first):
+    """Issue 13 item 5, as OpenSim's equilibrateMuscles after setting activation: at a muscle's
+    first inputs its activation starts at its excitation (da/dt = 0), not at min_activation."""
+    e = engine(input_timeout=1.0)
+    inputs = [lambda: e.on_lengths(["a", "b"], ELASTIC_LMT, [0.0, 0.0], 0, 0), lambda: e.on_drive(["a", "b"], [0.3, 0.3], 0)]
+    for send in inputs if lengths_first else inputs[::-1]:
+        send()
+        e.tick(1 * MS, 1e-3)
+    expected = steady_force([0.3, 0.3])
+    assert expected[1] > 3 * steady_force([0.01, 0.01])[1]  # starting from min_activation would be far off
+    for k in range(2, 30):
+        np.testing.assert_allclose(e.tick(k * MS, 1e-3).outputs.tendon_force, expected, rtol=1e-6)
+
+
+def test_a_muscle_joining_later_starts_at_its_excitation_and_the_others_keep_theirs():
+    e = engine(input_timeout=1.0)
+    e.on_lengths(["a", "b"], ELASTIC_LMT, [0.0, 0.0], 0, 0)
+    e.on_drive(["b"], [0.3], 0)
+    e.tick(1 * MS, 1e-3)
+    e.on_drive(["b"], [0.8], 1 * MS)
+    e.tick(2 * MS, 1e-3)
+    rising = e.bank.state()["b"]["activation"]
+    assert 0.3 < rising < 0.8
+    e.on_drive(["a", "b"], [0.5, 0.8], 2 * MS)  # a's first excitation
+    e.tick(3 * MS, 1e-3)
+    state = e.bank.state()
+    assert state["a"]["activation"] == pytest.approx(0.5, abs=1e-15)  # Eq 1 muscle: da/dt = 0 at once
+    assert rising < state["b"]["activation"] < 0.8  # b goes on rising from where it was
+
+
+@pytest.mark.parametrize("mode", ["excitation", "activation"])
+def test_reset_starts_at_the_current_drive(mode):
+    e = engine(input_mode=mode, input_timeout=1.0)
+    e.on_lengths(["a", "b"], ELASTIC_LMT, [0.0, 0.0], 0, 0)
+    e.on_drive(["a", "b"], [0.9, 0.9], 0)
+    for k in range(1, 100):
+        e.tick(k * MS, 1e-3)
+    e.on_drive(["a", "b"], [0.3, 0.3], 99 * MS)
+    e.tick(100 * MS, 1e-3)
+    out = e.reset()
+    np.testing.assert_allclose(out.tendon_force, steady_force([0.3, 0.3]), rtol=1e-9)
+    np.testing.assert_allclose(e.tick(101 * MS, 1e-3).outputs.tendon_force, steady_force([0.3, 0.3]), rtol=1e-6)
 
 
 def test_timeout_validation():

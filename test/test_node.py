@@ -185,12 +185,12 @@ def test_reset_service(ros):
     high = d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0]).effort[0]
     before = len(d.forces)
     fut = cli.call_async(Trigger.Request())
-    ros.spin_until(fut.done)
-    assert fut.result().success and "2 muscles" in fut.result().message
-    # after the reset, activation restarts from min_activation: the next ticks' force drops
-    # (then rises again with the excitation still at 1)
-    ros.spin_until(lambda: len(d.forces) > before + 5, what="ticks after the reset")
-    assert min(m.effort[0] for m in d.forces[before:]) < 0.5 * high
+    d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0])  # inputs stay fresh while the reset is served
+    assert fut.done() and fut.result().success and "2 muscles" in fut.result().message
+    # the reset restarts at da/dt = 0 (activation = the excitation, 1): the force stays where it
+    # was (a restart from min_activation would drop it below half for tens of ms)
+    assert len(d.forces) > before + 5
+    assert min(m.effort[0] for m in d.forces[before:]) > 0.97 * high
 
 
 def test_bad_messages_are_counted_and_never_reach_the_forces(ros):
