@@ -1,14 +1,18 @@
-"""Benchmark of muscle_node at 1 kHz: N muscles of model 3b, inputs from another process at 1 kHz.
+"""Benchmark of muscle_node at 1 kHz: N muscles of model 3b, inputs from another process at 1 kHz,
+against its floor in the same run.
 
 Three processes: the node (its console entry point), an input publisher, and this one, which
-subscribes to the outputs. Reported per N: achieved rate, tick interval p50/p99/max (from the
+subscribes to the outputs. Each run alternates the node with its floor (bench/floor_node.py: a
+minimal rclpy node with the node's topics, QoS, message sizes and executor but no model:
+pre-encoded messages, stamps patched per tick), --repeats times, and reports each figure of the
+node beside the floor's (the machine is shared and noisy: compare the two, not absolute times). Reported per N: achieved rate, tick interval p50/p99/max (from the
 outputs' stamps, the node's clock), overruns (the node's diagnostics), node CPU (% of one core,
 psutil), node RSS, and input-to-output latency p50/p99: from the stamp of the musculotendon_state
 message a tick used to this process receiving that tick's muscle_state. Which message a tick used
 is exact: a probe muscle (model 1a) gets L^MT = 1 + k 1e-6 m in message k, and 1a reports
 L^M = L^MT (its L_s is 0).
 
-    python bench/bench_node.py [--muscles 100,500] [--duration 60] [--quick] [--json FILE]
+    python bench/bench_node.py [--muscles 18,100,500] [--duration 20] [--repeats 1] [--quick] [--json FILE]
 """
 from __future__ import annotations
 
@@ -71,7 +75,7 @@ def start(cmd, env, **kw):
     return subprocess.Popen(["timeout", "-k", "5", "900", *cmd], env=env, **kw)
 
 
-def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = True) -> dict:
+def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = True, floor: bool = False) -> dict:
     import rclpy
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
@@ -88,7 +92,10 @@ def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = T
                                       "input_timeout": 1.0, "muscle_names": names, "muscles": ms}}}))
     exe = Path(sys.executable).parent / "muscle_node"
     node_cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "muscle_ros.node"]
-    node = start([*node_cmd, "--ros-args", "--params-file", str(params)], env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    if floor:
+        node = start([sys.executable, str(REPO / "bench" / "floor_node.py"), str(params)], env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    else:
+        node = start([*node_cmd, "--ros-args", "--params-file", str(params)], env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     rclpy.init(domain_id=domain)
     me = Node("bench_listener")
     received, diag = [], []
@@ -136,10 +143,10 @@ def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = T
     cpu = (cpu1.user + cpu1.system - cpu0.user - cpu0.system) / (wall1 - wall0) * 100
     lat = np.array(latencies)
     return {
-        "muscles": n, "rate_hz": rate, "duration_s": duration, "publish_details": publish_details,
+        "process": "floor" if floor else "muscle_node", "muscles": n, "rate_hz": rate, "duration_s": duration, "publish_details": publish_details,
         "ticks_received": len(window), "achieved_rate_hz": len(window) / duration,
         "interval_p50_ms": float(np.percentile(intervals, 50)), "interval_p99_ms": float(np.percentile(intervals, 99)),
-        "interval_max_ms": float(intervals.max()), "overruns_total": overruns[-1] if overruns else None,
+        "interval_max_ms": float(intervals.max()), "late_ticks": int(np.count_nonzero(intervals > 1.5e3 / rate)), "overruns_total": overruns[-1] if overruns else None,
         "node_cpu_percent": cpu, "latency_p50_ms": float(np.percentile(lat, 50)) if lat.size else None,
         "latency_p99_ms": float(np.percentile(lat, 99)) if lat.size else None,
         "rss_start_mb": rss0 / 2**20, "rss_max_mb": rss_max / 2**20, "rss_end_mb": rss1 / 2**20,
@@ -147,26 +154,31 @@ def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = T
 
 
 def table(rows) -> str:
-    head = "| N | details | achieved [Hz] | interval p50 / p99 / max [ms] | overruns | node CPU [%] | latency p50 / p99 [ms] | RSS start / max / end [MB] |"
-    lines = [head, "|" + "---|" * 8]
+    head = ("| N | process | details | achieved [Hz] | interval p50 / p99 / max [ms] | ticks > 1.5 periods apart | overruns | "
+            "CPU [% of a core] | latency p50 / p99 [ms] | RSS start / max / end [MB] |")
+    lines = [head, "|" + "---|" * 10]
     for r in rows:
-        lines.append(f"| {r['muscles']} | {r['publish_details']} | {r['achieved_rate_hz']:.1f} | {r['interval_p50_ms']:.3f} / {r['interval_p99_ms']:.3f} / {r['interval_max_ms']:.2f} | "
-                     f"{r['overruns_total']} | {r['node_cpu_percent']:.1f} | {r['latency_p50_ms']:.3f} / {r['latency_p99_ms']:.3f} | "
+        lat = "-" if r["latency_p50_ms"] is None else f"{r['latency_p50_ms']:.3f} / {r['latency_p99_ms']:.3f}"
+        lines.append(f"| {r['muscles']} | {r['process']} | {r['publish_details']} | {r['achieved_rate_hz']:.1f} | "
+                     f"{r['interval_p50_ms']:.3f} / {r['interval_p99_ms']:.3f} / {r['interval_max_ms']:.2f} | {r['late_ticks']} | "
+                     f"{r['overruns_total']} | {r['node_cpu_percent']:.1f} | {lat} | "
                      f"{r['rss_start_mb']:.0f} / {r['rss_max_mb']:.0f} / {r['rss_end_mb']:.0f} |")
     return "\n".join(lines)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--muscles", default="100,500")
-    parser.add_argument("--duration", type=float, default=60.0, help="measured seconds per run")
+    parser.add_argument("--muscles", default="18,100,500")
+    parser.add_argument("--duration", type=float, default=20.0, help="measured seconds per run")
+    parser.add_argument("--repeats", type=int, default=1, help="node/floor pairs per N, alternating")
     parser.add_argument("--no-details", action="store_true", help="publish_details: false")
     parser.add_argument("--quick", action="store_true", help="10 muscles, 3 s (smoke test)")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     sizes = [10] if args.quick else [int(x) for x in args.muscles.split(",")]
     duration = 3.0 if args.quick else args.duration
-    rows = [run(n, duration, publish_details=not args.no_details) for n in sizes]
+    rows = [run(n, duration, publish_details=not args.no_details, floor=floor)
+            for n in sizes for _ in range(args.repeats) for floor in (False, True)]
     cmd = "python bench/bench_node.py " + " ".join(argv if argv is not None else sys.argv[1:])
     print(f"Reproduce: `{cmd}`  |  CPU: {cpu_model()}\n")
     print(table(rows))

@@ -35,5 +35,6 @@ def test_node_and_memory_benchmarks_run(tmp_path):
                        check=True, capture_output=True, cwd=ROOT)
         rows = json.loads(out.read_text())[key]
         assert rows and all(math.isfinite(r["rss_end_mb"]) and r["rss_end_mb"] > 0 for r in rows)
-        if key == "node":
-            assert rows[0]["ticks_received"] > 0 and rows[0]["latency_p50_ms"] is not None
+        if key == "node":  # the node and its floor, both with exact latencies from the probe
+            assert [r["process"] for r in rows] == ["muscle_node", "floor"]
+            assert all(r["ticks_received"] > 0 and r["latency_p50_ms"] is not None for r in rows)
