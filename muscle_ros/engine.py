@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import input_rules
 from .core import MuscleBank, ParameterError
 from .core.bank import MAX_SPEED, BankOutputs
+from .input_rules import NEVER
 
-NEVER = -(2**62)  # receive time of an input that never arrived [ns]
 MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
 
 # Rejection and clamping reasons, counted in `Engine.counts` (and shown in diagnostics).
@@ -56,6 +57,7 @@ class Engine:
         self.input_timeout = float(input_timeout)
         self.velocity_filter_time_constant = float(velocity_filter_time_constant)
         self.counts: Counter = Counter()
+        input_rules.warm_up()
         self._init_inputs()
 
     def _init_inputs(self):
@@ -109,13 +111,6 @@ class Engine:
             self.counts[DUPLICATE_NAME] += dup
         return idx, pos
 
-    def _reject(self, idx, bad, reason):
-        n_bad = int(np.count_nonzero(bad))
-        if n_bad:
-            self.counts[reason] += n_bad
-            np.add.at(self.rejected_per_muscle, idx[bad], 1)
-        return ~bad
-
     def on_drive(self, names, values, now_ns: int) -> None:
         """An excitation (or activation) message: values[i] in [0, 1] for muscle names[i]."""
         values = np.asarray(values, float)
@@ -123,16 +118,10 @@ class Engine:
             self.counts[MISMATCHED_LENGTHS] += 1
             return
         idx, pos = self._layout(names)
-        v = values[pos]
-        ok = self._reject(idx, ~np.isfinite(v), NON_FINITE)
-        idx, v = idx[ok], v[ok]
-        clamped = (v < 0.0) | (v > 1.0)
-        if clamped.any():
-            self.counts[CLAMPED] += int(np.count_nonzero(clamped))
-            v = np.minimum(np.maximum(v, 0.0), 1.0)
-        self._first_input[idx[self.drive_time[idx] == NEVER]] = True
-        self.drive[idx] = v
-        self.drive_time[idx] = now_ns
+        non_finite, clamped = input_rules.take_drive(idx, pos, np.array(values), now_ns, self.drive, self.drive_time,
+                                                     self.rejected_per_muscle, self._first_input)
+        self._count(NON_FINITE, non_finite)
+        self._count(CLAMPED, clamped)
 
     def on_lengths(self, names, lengths, velocities, stamp_ns: int, now_ns: int) -> None:
         """A musculotendon_state message: L^MT [m] and dL^MT/dt [m/s] (velocities may be empty:
@@ -143,32 +132,16 @@ class Engine:
             self.counts[MISMATCHED_LENGTHS] += 1
             return
         idx, pos = self._layout(names)
-        L = lengths[pos]
-        ok = self._reject(idx, ~np.isfinite(L), NON_FINITE)
-        ok &= self._reject(idx, ok & ~(L > 0.0), INVALID_LENGTH)
-        if len(velocities):
-            V = velocities[pos]
-            ok &= self._reject(idx, ok & ~np.isfinite(V), NON_FINITE)
-            idx, L, V = idx[ok], L[ok], V[ok]
-        else:
-            idx, L = idx[ok], L[ok]
-            V = self._differentiate(idx, L, stamp_ns if stamp_ns > 0 else now_ns)
-        self._first_input[idx[self.length_time[idx] == NEVER]] = True
-        self.lmt[idx] = L
-        self.vmt[idx] = V
-        self.length_time[idx] = now_ns
+        non_finite, invalid = input_rules.take_lengths(
+            idx, pos, np.array(lengths.reshape(-1)), np.array(velocities.reshape(-1)), stamp_ns if stamp_ns > 0 else now_ns,
+            now_ns, self.lmt, self.vmt, self.length_time, self._stamp, self.rejected_per_muscle, self._first_input,
+            self.velocity_filter_time_constant, MAX_SPEED)
+        self._count(NON_FINITE, non_finite)
+        self._count(INVALID_LENGTH, invalid)
 
-    def _differentiate(self, idx, L, stamp_ns):
-        """Backward difference of stamped lengths, low-passed (first order, time constant tau)."""
-        prev = self._stamp[idx]
-        dt = (stamp_ns - prev) * 1e-9
-        fresh = (prev != NEVER) & (dt > 0.0)
-        with np.errstate(over="ignore"):
-            raw = np.where(fresh, (L - self.lmt[idx]) / np.where(fresh, dt, 1.0), 0.0)
-        raw = np.clip(raw, -MAX_SPEED, MAX_SPEED)  # the core clamps faster ones anyway; never inf (-> NaN)
-        alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
-        self._stamp[idx] = np.maximum(prev, stamp_ns)
-        return self.vmt[idx] + alpha * (raw - self.vmt[idx])
+    def _count(self, reason, n):
+        if n:
+            self.counts[reason] += n
 
     # ---- ticks ----------------------------------------------------------------------------
     def tick(self, now_ns: int, nominal_dt: float) -> Tick:

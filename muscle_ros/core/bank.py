@@ -99,9 +99,9 @@ class MuscleBank:
         return self._column("tendon_slack_length") + np.sqrt(np.maximum(lo * lo - w * w, 0.0))
 
     def _vector(self, x):
-        """x as a contiguous float array of one value per muscle (a scalar is broadcast; the kernel
-        only reads it)."""
-        if type(x) is np.ndarray and x.dtype == _FLOAT and x.shape == self._shape and x.flags.c_contiguous:
+        """x as a contiguous, writeable float array (the one type the kernel is compiled for) of one
+        value per muscle (a scalar is broadcast; the kernel only reads it)."""
+        if type(x) is np.ndarray and x.dtype == _FLOAT and x.shape == self._shape and x.flags.c_contiguous and x.flags.writeable:
             return x
         x = np.array(x, float)
         if x.shape != self._shape:
