@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 2237906251
+    nanoseconds: 2370525558
   starting_time:
-    nanoseconds_since_epoch: 1797308875094833263
-  message_count: 13908
+    nanoseconds_since_epoch: 1797310023862118139
+  message_count: 7960
   topics_with_message_count:
   - topic_metadata:
       name: /excitation
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1846
+    message_count: 1373
   - topic_metadata:
       name: /musculotendon_state
       type: sensor_msgs/msg/JointState
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1844
+    message_count: 1367
   - topic_metadata:
       name: /tendon_force
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /muscle_state
       type: sensor_msgs/msg/JointState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /muscle_activation
       type: sensor_msgs/msg/JointState
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /pennation_angle
       type: sensor_msgs/msg/JointState
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /active_fiber_force
       type: sensor_msgs/msg/JointState
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /passive_fiber_force
       type: sensor_msgs/msg/JointState
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1702
+    message_count: 869
   - topic_metadata:
       name: /muscle_node/control
       type: std_msgs/msg/String
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
   - path: elastic_excitation_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797308875094833263
+      nanoseconds_since_epoch: 1797310023862118139
     duration:
-      nanoseconds: 2237906251
-    message_count: 13908
+      nanoseconds: 2370525558
+    message_count: 7960
   custom_data: null
   ros_distro: jazzy
