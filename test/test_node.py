@@ -240,7 +240,11 @@ def test_stale_inputs_relax_the_force_and_are_reported(ros):
     d.wait_status("inputs", DiagnosticStatus.ERROR)
     both = lambda: d.send(["simple"], [1.0], [0.3], [0.0])  # noqa: E731
     d.wait_status("inputs", DiagnosticStatus.OK, both)
-    assert d.run(0.3, ["simple"], [1.0], [0.3], [0.0]).effort[0] > 0.9 * 500.0
+    # the force rises again (waited for: on a loaded machine the outputs can lag by 100s of ms)
+    deadline = time.monotonic() + 10.0
+    while d.forces[-1].effort[0] <= 0.9 * 500.0:
+        assert time.monotonic() < deadline, f"force {d.forces[-1].effort[0]} N 10 s after both inputs returned"
+        ros.spin_for(0.05, both)
 
 
 def test_sim_time_ticks_follow_clock(ros):

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from . import kernel
-from .kernel import (DRIVE_CLAMPED, DRIVE_HELD, FORCE_HELD, LENGTH_HELD, MAX_ACTIVATION_STEP,  # noqa: F401 (the bank's API)
-                     MAX_ACTIVATION_SUBSTEPS, MAX_SPEED, SOLVER_FAILED, VELOCITY_HELD)
+from .kernel import DRIVE_CLAMPED, DRIVE_HELD, FORCE_HELD, LENGTH_HELD, MAX_SPEED, SOLVER_FAILED, VELOCITY_HELD  # noqa: F401 (the bank's API)
 from .params import ParameterError, validate_muscle
-from .rows import KIND_BY_MODEL, MAX_LENGTH_FACTOR, Parameters, parameter_rows  # noqa: F401
+from .rows import ELASTIC, KIND_BY_MODEL, MAX_LENGTH_FACTOR, Parameters, parameter_rows  # noqa: F401
 
 DEFAULT_MAX_STEP = 0.002  # [s]
 _FLOAT = np.dtype(float)
@@ -157,7 +157,7 @@ class MuscleBank:
         (clamped to the new model's range); elastic tendons new to that kernel start at equilibrium."""
         params = {name: validate_muscle(name, values) for name, values in muscles.items()}
         old = {name: row for name, row in zip(self.names, self._state.copy())}
-        was_elastic = {n: KIND_BY_MODEL[d["model"]] == KIND_BY_MODEL["3b"] for n, d in self.params.items()}
+        was_elastic = {n: KIND_BY_MODEL[d["model"]] == ELASTIC for n, d in self.params.items()}
         self._build(params)
         nominal = self.nominal_length()
         amin = self._column("min_activation")
