@@ -87,9 +87,27 @@ def _layout(frame_id: str, names: tuple[str, ...], sizes: tuple[int, int, int]) 
     return tuple(pieces)
 
 
+_F8 = np.dtype("<f8")
+
+
 def _as_f8(values) -> np.ndarray:
     """Return ``values`` as a little-endian float64 array without copying when possible."""
-    return np.asarray(values, dtype="<f8").reshape(-1)
+    a = np.asarray(values, dtype=_F8)
+    return a if a.ndim == 1 else a.reshape(-1)
+
+
+class JointStateEncoder:
+    """encode_joint_state for one frame_id, name list and array sizes, with the constant byte
+    pieces built once (the outputs of every tick share them)."""
+
+    def __init__(self, frame_id: str, names: Sequence[str], sizes: tuple[int, int, int]):
+        self.sizes = tuple(sizes)
+        self._head, self._vel_head, self._eff_head = _layout(frame_id, tuple(names), self.sizes)
+
+    def encode(self, stamp_sec: int, stamp_nanosec: int, position, velocity, effort) -> bytes:
+        """Canonical CDR bytes of a JointState; the arrays must have exactly `sizes` values."""
+        return b"".join((CDR_LE_HEADER, _STAMP.pack(stamp_sec, stamp_nanosec), self._head, _as_f8(position).tobytes(),
+                         self._vel_head, _as_f8(velocity).tobytes(), self._eff_head, _as_f8(effort).tobytes()))
 
 
 def encode_joint_state(
@@ -103,19 +121,7 @@ def encode_joint_state(
 ) -> bytes:
     """Serialise a JointState to canonical CDR bytes (header included, padding zeroed)."""
     pos, vel, eff = _as_f8(position), _as_f8(velocity), _as_f8(effort)
-    head, vel_head, eff_head = _layout(frame_id, tuple(names), (pos.size, vel.size, eff.size))
-    return b"".join(
-        (
-            CDR_LE_HEADER,
-            _STAMP.pack(stamp_sec, stamp_nanosec),
-            head,
-            pos.tobytes(),
-            vel_head,
-            vel.tobytes(),
-            eff_head,
-            eff.tobytes(),
-        )
-    )
+    return JointStateEncoder(frame_id, names, (pos.size, vel.size, eff.size)).encode(stamp_sec, stamp_nanosec, pos, vel, eff)
 
 
 # The last decoded frame/names block: its raw bytes from offset 12, its end, frame_id, names.

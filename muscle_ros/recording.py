@@ -64,7 +64,23 @@ def output_arrays(out, publish_details: bool) -> list:
 def encode_outputs(time_ns: int, names, arrays) -> list:
     """[(role, CDR JointState bytes)] of output_arrays(), stamped with the tick's time."""
     sec, nsec = divmod(time_ns, 1_000_000_000)
-    return [(role, cdr.encode_joint_state(sec, nsec, "", names, *fields)) for role, fields in arrays]
+    return [(role, _encoder(names, fields).encode(sec, nsec, *fields)) for role, fields in arrays]
+
+
+# One encoder per output layout: (id of the name list, array sizes) -> (that list, encoder). A
+# bank's name list is replaced, never changed in place, when its muscles change.
+_ENCODERS: dict = {}
+
+
+def _encoder(names, fields) -> cdr.JointStateEncoder:
+    sizes = (len(fields[0]), len(fields[1]), len(fields[2]))
+    key = (id(names), sizes)
+    hit = _ENCODERS.get(key)
+    if hit is None or hit[0] is not names:
+        if len(_ENCODERS) >= 64:
+            _ENCODERS.clear()
+        hit = _ENCODERS[key] = (names, cdr.JointStateEncoder("", names, sizes))
+    return hit[1]
 
 
 def parameter_snapshot(settings: dict, engine, use_sim_time: bool) -> dict:
