@@ -152,12 +152,11 @@ class Engine:
             dt = nominal_dt
         dt = min(dt, MAX_TICK_DT)
         self.last_tick_ns = now_ns
-        limit = self.stale_before(now_ns)
-        drive_stale = self.drive_time < limit
-        length_missing = self.length_time == NEVER
-        length_stale = (self.length_time < limit) & ~length_missing
-        drive = np.where(drive_stale, 0.0, self.drive)
-        vmt = np.where(length_stale, 0.0, self.vmt)
+        n = len(self.drive)
+        drive, vmt = np.empty(n), np.empty(n)
+        drive_stale, length_stale, length_missing = np.empty(n, bool), np.empty(n, bool), np.empty(n, bool)
+        input_rules.held_inputs(self.drive, self.drive_time, self.vmt, self.length_time, self.stale_before(now_ns),
+                                drive, vmt, drive_stale, length_stale, length_missing)
         if self._first_input.any():
             # a muscle's first inputs: start the bank at equilibrium there, that muscle with
             # da/dt = 0 (activation = its drive), the others keeping their activation

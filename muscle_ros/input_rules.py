@@ -74,12 +74,25 @@ def take_lengths(idx, pos, lengths, velocities, stamp, now, lmt, vmt, length_tim
     return non_finite, invalid
 
 
+@jit
+def held_inputs(drive, drive_time, vmt, length_time, limit, drive_out, vmt_out, drive_stale, length_stale, length_missing):
+    """The inputs a tick uses: a drive received before `limit` [ns] is stale and taken as 0; a
+    stale length is held at zero speed; a length never received is missing (the nominal one)."""
+    for i in range(drive.size):
+        drive_stale[i] = stale = drive_time[i] < limit
+        drive_out[i] = 0.0 if stale else drive[i]
+        length_missing[i] = missing = length_time[i] == NEVER
+        length_stale[i] = stale = length_time[i] < limit and not missing
+        vmt_out[i] = 0.0 if stale else vmt[i]
+
+
 def warm_up():
     """Compile (or load from numba's cache) both rules for the engine's argument types."""
     n = 2
     idx, pos, ones = np.arange(n, dtype=np.intp), np.arange(n, dtype=np.intp), np.ones(n)
     times, flags = np.full(n, NEVER, np.int64), np.zeros(n, np.bool_)
     take_drive(idx, pos, ones, 1, ones.copy(), times.copy(), np.zeros(n, np.int64), flags)
+    held_inputs(ones, times, ones, times, 0, ones.copy(), ones.copy(), flags.copy(), flags.copy(), flags.copy())
     for velocities in (ones, np.zeros(0)):
         take_lengths(idx, pos, ones, velocities, 1, 1, ones.copy(), ones.copy(), times.copy(), times.copy(),
                      np.zeros(n, np.int64), flags, 0.01, 1e3)

@@ -9,7 +9,8 @@ from muscle_ros.engine import Engine
 MUSCLES = {"e": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.1, "tendon_slack_length": 0.2},
            "r": {"model": "2a", "max_isometric_force": 500.0, "optimal_fiber_length": 0.08, "tendon_slack_length": 0.1},
            "s": {"model": "1a", "max_isometric_force": 100.0}}
-DISPATCHERS = (kernel.step, kernel.reset, kernel.keep_fiber_lengths, input_rules.take_drive, input_rules.take_lengths)
+DISPATCHERS = (kernel.step, kernel.reset, kernel.keep_fiber_lengths, input_rules.take_drive, input_rules.take_lengths,
+               input_rules.held_inputs)
 
 
 def signatures():
