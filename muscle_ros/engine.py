@@ -179,6 +179,13 @@ class Engine:
             drive = np.where(self.drive_time < self.stale_before(self.last_tick_ns), 0.0, drive)
         return self.bank.reset(self.lmt, self.vmt, drive)
 
+    def restart(self) -> BankOutputs:
+        """Start ticking anew after a pause (a managed node's activation): reset() at the current
+        inputs, and the next tick steps the nominal period, not the time since the last tick."""
+        self.last_tick_ns = None
+        self._first_length = False  # the reset covers the lengths received so far
+        return self.reset()
+
     # ---- parameters -----------------------------------------------------------------------
     def set_parameters(self, changes: dict) -> None:
         """{muscle: {parameter: value}}, applied atomically (ParameterError changes nothing)."""
