@@ -182,9 +182,10 @@ class Engine:
     def restart(self) -> BankOutputs:
         """Start ticking anew after a pause (a managed node's activation): reset() at the current
         inputs, and the next tick steps the nominal period, not the time since the last tick."""
+        self._first_input[:] = False  # the reset covers the inputs received so far
+        out = self.reset()
         self.last_tick_ns = None
-        self._first_length = False  # the reset covers the lengths received so far
-        return self.reset()
+        return out
 
     # ---- parameters -----------------------------------------------------------------------
     def set_parameters(self, changes: dict) -> None:
