@@ -21,7 +21,9 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     python_requires=">=3.10",
-    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml", *ROS_WHEELS],
+    install_requires=["setuptools", "numpy", "numba>=0.60", "mcap>=1.2", "zstandard", "lz4", "pyyaml",
+                      "scipy",  # EMG filter design at run time (muscle_ros/emg)
+                      *ROS_WHEELS],
     extras_require={
         "test": ["pytest", "hypothesis", "scipy", "opensim==4.6", "rosbags", "mcap-ros2-support", "pymcap-cli",
                  "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",
@@ -37,6 +39,11 @@ setup(
             "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
+            "emg_node = muscle_ros.emg_node:main",
+            "emg_replay = muscle_ros.emg_replay:main",
+            "muscle_emg_mvc = muscle_ros.emg_mvc:main",
+            "muscle_emg_demo = muscle_ros.emg_demo:main",
+            "muscle_bag = muscle_ros.bag_tool:main",
         ],
     },
 )
