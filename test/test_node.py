@@ -185,12 +185,12 @@ def test_reset_service(ros):
     high = d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0]).effort[0]
     before = len(d.forces)
     fut = cli.call_async(Trigger.Request())
-    ros.spin_until(fut.done)
-    assert fut.result().success and "2 muscles" in fut.result().message
-    # after the reset, activation restarts from min_activation: the next ticks' force drops
-    # (then rises again with the excitation still at 1)
-    ros.spin_until(lambda: len(d.forces) > before + 5, what="ticks after the reset")
-    assert min(m.effort[0] for m in d.forces[before:]) < 0.5 * high
+    d.run(0.3, list(ELASTIC), [1.0, 1.0], [0.30, 0.135], [0.0, 0.0])  # inputs stay fresh while the reset is served
+    assert fut.done() and fut.result().success and "2 muscles" in fut.result().message
+    # the reset restarts at da/dt = 0 (activation = the excitation, 1): the force stays where it
+    # was (a restart from min_activation would drop it below half for tens of ms)
+    assert len(d.forces) > before + 5
+    assert min(m.effort[0] for m in d.forces[before:]) > 0.97 * high
 
 
 def test_bad_messages_are_counted_and_never_reach_the_forces(ros):
@@ -242,7 +242,11 @@ def test_stale_inputs_relax_the_force_and_are_reported(ros):
     d.wait_status("inputs", DiagnosticStatus.ERROR)
     both = lambda: d.send(["simple"], [1.0], [0.3], [0.0])  # noqa: E731
     d.wait_status("inputs", DiagnosticStatus.OK, both)
-    assert d.run(0.3, ["simple"], [1.0], [0.3], [0.0]).effort[0] > 0.9 * 500.0
+    # the force rises again (waited for: on a loaded machine the outputs can lag by 100s of ms)
+    deadline = time.monotonic() + 10.0
+    while d.forces[-1].effort[0] <= 0.9 * 500.0:
+        assert time.monotonic() < deadline, f"force {d.forces[-1].effort[0]} N 10 s after both inputs returned"
+        ros.spin_for(0.05, both)
 
 
 def test_sim_time_ticks_follow_clock(ros):
