@@ -18,6 +18,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/geometry", glob("config/geometry/*.npz")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     python_requires=">=3.10",
@@ -33,6 +34,7 @@ setup(
                  "pyarrow"],
         "plot": ["matplotlib"],
         "parquet": ["pyarrow"],  # muscle_batch --parquet
+        "osim": ["opensim==4.6", "scipy"],  # muscle_fit_geometry (the node reads its files without OpenSim)
     },
     zip_safe=True,
     entry_points={
@@ -45,6 +47,7 @@ setup(
             "muscle_replay = muscle_ros.replay:main",
             "muscle_batch = muscle_ros.batch:main",
             "muscle_calibrate = muscle_ros.calibrate:main",
+            "muscle_fit_geometry = muscle_ros.fit_geometry:main",
             "emg_node = muscle_ros.emg_node:main",
             "emg_replay = muscle_ros.emg_replay:main",
             "muscle_emg_mvc = muscle_ros.emg_mvc:main",

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import input_rules
 from .core import MuscleBank, ParameterError
 from .core.bank import MAX_SPEED, BankOutputs
+from .input_rules import NEVER
 
-NEVER = -(2**62)  # receive time of an input that never arrived [ns]
 MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
 
 # Rejection and clamping reasons, counted in `Engine.counts` (and shown in diagnostics).
@@ -37,6 +38,7 @@ class Tick:
     drive_stale: np.ndarray  # excitation/activation older than input_timeout (or never received): 0 used
     length_stale: np.ndarray  # L^MT older than input_timeout: last value held, velocity 0
     length_missing: np.ndarray  # no L^MT received yet: nominal length L_s + L_o cos(alpha_o) used
+    joint_torque: np.ndarray | None = None  # with a geometry: tau per coordinate [N m or N] (joint_space.py)
 
 
 class Engine:
@@ -45,10 +47,12 @@ class Engine:
     muscles: {name: parameter dict}; input_mode: 'excitation' or 'activation';
     input_timeout [s]: age beyond which an input is stale; velocity_filter_time_constant [s]:
     low-pass on the velocity differentiated from stamped lengths when a message has none.
+    joints: a joint_space.JointInputs: L^MT and dL^MT/dt then come from joint_states through its
+    geometry (on_joint_states), and each tick also gives the joint torques.
     """
 
     def __init__(self, muscles: dict, input_mode: str = "excitation", input_timeout: float = 0.1,
-                 velocity_filter_time_constant: float = 0.01, max_step: float | None = None):
+                 velocity_filter_time_constant: float = 0.01, max_step: float | None = None, joints=None):
         if not (isinstance(input_timeout, (int, float)) and input_timeout > 0):
             raise ParameterError(f"input_timeout = {input_timeout!r} [s] must be > 0")
         kwargs = {} if max_step is None else {"max_step": max_step}
@@ -56,6 +60,8 @@ class Engine:
         self.input_timeout = float(input_timeout)
         self.velocity_filter_time_constant = float(velocity_filter_time_constant)
         self.counts: Counter = Counter()
+        self.joints = joints
+        input_rules.warm_up()
         self._init_inputs()
 
     def _init_inputs(self):
@@ -70,13 +76,22 @@ class Engine:
         self.length_time = np.full(n, NEVER, np.int64)
         self._stamp = np.full(n, NEVER, np.int64)  # stamp of the last length, for differentiation
         self.rejected_per_muscle = np.zeros(n, np.int64)
-        self._first_length = False
+        self._first_input = np.zeros(n, bool)  # a first drive or length arrived since the last tick
         self.last_tick_ns: int | None = None
 
     @classmethod
-    def from_settings(cls, muscles: dict, settings: dict) -> "Engine":
-        """An engine with the node-level parameters of `settings` (node_parameters.NODE_PARAMETERS names)."""
-        return cls(muscles, **{k: settings[k] for k in ("input_mode", "input_timeout", "velocity_filter_time_constant", "max_step")})
+    def from_settings(cls, muscles: dict, settings: dict, joint_map: dict | None = None) -> "Engine":
+        """An engine with the node-level parameters of `settings` (node_parameters.NODE_PARAMETERS
+        names); with geometry.file set, in joint space (joint_map: {"sign": {coordinate: +-1},
+        "offset": {coordinate: value}})."""
+        joints = None
+        if settings.get("geometry.file"):
+            from .joint_space import JointInputs, load_geometry
+
+            joints = JointInputs(load_geometry(settings["geometry.file"], list(muscles)), **(joint_map or {}),
+                                 velocity_filter_time_constant=settings["velocity_filter_time_constant"])
+        return cls(muscles, **{k: settings[k] for k in ("input_mode", "input_timeout", "velocity_filter_time_constant", "max_step")},
+                   joints=joints)
 
     @property
     def names(self) -> list:
@@ -109,13 +124,6 @@ class Engine:
             self.counts[DUPLICATE_NAME] += dup
         return idx, pos
 
-    def _reject(self, idx, bad, reason):
-        n_bad = int(np.count_nonzero(bad))
-        if n_bad:
-            self.counts[reason] += n_bad
-            np.add.at(self.rejected_per_muscle, idx[bad], 1)
-        return ~bad
-
     def on_drive(self, names, values, now_ns: int) -> None:
         """An excitation (or activation) message: values[i] in [0, 1] for muscle names[i]."""
         values = np.asarray(values, float)
@@ -123,15 +131,10 @@ class Engine:
             self.counts[MISMATCHED_LENGTHS] += 1
             return
         idx, pos = self._layout(names)
-        v = values[pos]
-        ok = self._reject(idx, ~np.isfinite(v), NON_FINITE)
-        idx, v = idx[ok], v[ok]
-        clamped = (v < 0.0) | (v > 1.0)
-        if clamped.any():
-            self.counts[CLAMPED] += int(np.count_nonzero(clamped))
-            v = np.minimum(np.maximum(v, 0.0), 1.0)
-        self.drive[idx] = v
-        self.drive_time[idx] = now_ns
+        non_finite, clamped = input_rules.take_drive(idx, pos, np.array(values), now_ns, self.drive, self.drive_time,
+                                                     self.rejected_per_muscle, self._first_input)
+        self._count(NON_FINITE, non_finite)
+        self._count(CLAMPED, clamped)
 
     def on_lengths(self, names, lengths, velocities, stamp_ns: int, now_ns: int) -> None:
         """A musculotendon_state message: L^MT [m] and dL^MT/dt [m/s] (velocities may be empty:
@@ -142,33 +145,20 @@ class Engine:
             self.counts[MISMATCHED_LENGTHS] += 1
             return
         idx, pos = self._layout(names)
-        L = lengths[pos]
-        ok = self._reject(idx, ~np.isfinite(L), NON_FINITE)
-        ok &= self._reject(idx, ok & ~(L > 0.0), INVALID_LENGTH)
-        if len(velocities):
-            V = velocities[pos]
-            ok &= self._reject(idx, ok & ~np.isfinite(V), NON_FINITE)
-            idx, L, V = idx[ok], L[ok], V[ok]
-        else:
-            idx, L = idx[ok], L[ok]
-            V = self._differentiate(idx, L, stamp_ns if stamp_ns > 0 else now_ns)
-        if np.any(self.length_time[idx] == NEVER):
-            self._first_length = True
-        self.lmt[idx] = L
-        self.vmt[idx] = V
-        self.length_time[idx] = now_ns
+        non_finite, invalid = input_rules.take_lengths(
+            idx, pos, np.array(lengths.reshape(-1)), np.array(velocities.reshape(-1)), stamp_ns if stamp_ns > 0 else now_ns,
+            now_ns, self.lmt, self.vmt, self.length_time, self._stamp, self.rejected_per_muscle, self._first_input,
+            self.velocity_filter_time_constant, MAX_SPEED)
+        self._count(NON_FINITE, non_finite)
+        self._count(INVALID_LENGTH, invalid)
 
-    def _differentiate(self, idx, L, stamp_ns):
-        """Backward difference of stamped lengths, low-passed (first order, time constant tau)."""
-        prev = self._stamp[idx]
-        dt = (stamp_ns - prev) * 1e-9
-        fresh = (prev != NEVER) & (dt > 0.0)
-        with np.errstate(over="ignore"):
-            raw = np.where(fresh, (L - self.lmt[idx]) / np.where(fresh, dt, 1.0), 0.0)
-        raw = np.clip(raw, -MAX_SPEED, MAX_SPEED)  # the core clamps faster ones anyway; never inf (-> NaN)
-        alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
-        self._stamp[idx] = np.maximum(prev, stamp_ns)
-        return self.vmt[idx] + alpha * (raw - self.vmt[idx])
+    def on_joint_states(self, names, positions, velocities, stamp_ns: int, now_ns: int) -> None:
+        """A joint_states message (joint space only): see JointInputs.on_joint_states."""
+        self.joints.on_joint_states(names, positions, velocities, stamp_ns, now_ns, self.counts)
+
+    def _count(self, reason, n):
+        if n:
+            self.counts[reason] += n
 
     # ---- ticks ----------------------------------------------------------------------------
     def tick(self, now_ns: int, nominal_dt: float) -> Tick:
@@ -180,35 +170,56 @@ class Engine:
         dt = min(dt, MAX_TICK_DT)
         self.last_tick_ns = now_ns
         limit = self.stale_before(now_ns)
-        drive_stale = self.drive_time < limit
-        length_missing = self.length_time == NEVER
-        length_stale = (self.length_time < limit) & ~length_missing
-        drive = np.where(drive_stale, 0.0, self.drive)
-        vmt = np.where(length_stale, 0.0, self.vmt)
-        if self._first_length:
-            # a muscle's first length: start it (and the bank) at equilibrium there
-            self._first_length = False
+        if self.joints is not None:
+            self._lengths_from_joints(limit)
+        n = len(self.drive)
+        drive, vmt = np.empty(n), np.empty(n)
+        drive_stale, length_stale, length_missing = np.empty(n, bool), np.empty(n, bool), np.empty(n, bool)
+        input_rules.held_inputs(self.drive, self.drive_time, self.vmt, self.length_time, limit,
+                                drive, vmt, drive_stale, length_stale, length_missing)
+        if self._first_input.any():
+            # a muscle's first inputs: start the bank at equilibrium there, that muscle with
+            # da/dt = 0 (activation = its drive), the others keeping their activation
             state = self.bank.state()
-            self.bank.reset(self.lmt, vmt, [state[name]["activation"] for name in self.names])
+            kept = np.array([state[name]["activation"] for name in self.names])
+            self.bank.reset(self.lmt, vmt, np.where(self._first_input, drive, kept))
+            self._first_input[:] = False
         out = self.bank.step(dt, drive, self.lmt, vmt)
-        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing)
+        torque = None if self.joints is None else self.joints.torque(out.tendon_force)
+        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing, torque)
+
+    def _lengths_from_joints(self, stale_before_ns: int) -> None:
+        """L^MT, dL^MT/dt and their receive times from the held joint states (a muscle's time is
+        that of the oldest coordinate it spans)."""
+        times = self.joints.muscle_times()
+        self._first_input |= (self.length_time == NEVER) & (times != NEVER)
+        self.length_time[:] = times
+        lmt, vmt = self.joints.evaluate(stale_before_ns)
+        received = times != NEVER  # the others keep the nominal length, as without a geometry
+        self.lmt[received] = lmt[received]
+        self.vmt[received] = vmt[received]
 
     def stale_before(self, now_ns: int) -> int:
         """Inputs received before this time [ns] are stale (a huge input_timeout saturates: never stale)."""
         return now_ns - int(min(self.input_timeout * 1e9, 2.0**62))
 
     def reset(self) -> BankOutputs:
-        """Every muscle back to equilibrium for the current inputs (activation from excitation 0
-        or from the current activation input)."""
-        a = self.drive if self.bank.input_mode == "activation" else None
-        return self.bank.reset(self.lmt, self.vmt, a)
+        """Every muscle back to equilibrium for the current inputs, with da/dt = 0: activation =
+        the current excitation (or activation input), clamped to [min_activation, 1], 0 if stale."""
+        if self.joints is not None:
+            self._lengths_from_joints(NEVER)  # the lengths at the joint states held now (they may have come between ticks)
+        drive = self.drive
+        if self.last_tick_ns is not None:
+            drive = np.where(self.drive_time < self.stale_before(self.last_tick_ns), 0.0, drive)
+        return self.bank.reset(self.lmt, self.vmt, drive)
 
     def restart(self) -> BankOutputs:
         """Start ticking anew after a pause (a managed node's activation): reset() at the current
         inputs, and the next tick steps the nominal period, not the time since the last tick."""
+        self._first_input[:] = False  # the reset covers the inputs received so far
+        out = self.reset()
         self.last_tick_ns = None
-        self._first_length = False  # the reset covers the lengths received so far
-        return self.reset()
+        return out
 
     # ---- parameters -----------------------------------------------------------------------
     def set_parameters(self, changes: dict) -> None:

@@ -29,8 +29,9 @@ from .core import ParameterError
 from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
 from .core.params import ALL_NAMES, validate_muscle
 from .engine import NEVER, Engine
-from .recording import CONTROL_ROLE, DETAIL_ROLES, NodeRecorder, encode_outputs, output_arrays, parameter_snapshot, stamp_ns
-from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, muscle_parameter
+from .recording import (CONTROL_ROLE, DETAIL_ROLES, GEOMETRY_ROLES, NodeRecorder, encode_outputs, geometry_outputs, output_arrays,
+                        parameter_snapshot, stamp_ns)
+from .node_parameters import JOINT_KEYS, NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_parameter, muscle_parameter
 from .record_root import confine, resolve_root
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
@@ -98,6 +99,8 @@ class MuscleNodeBehaviour:
             raise ParameterError("muscle_names is empty: give the muscles, e.g. with --params-file config/example_two_muscles.yaml")
         muscles = {name: self._declare_muscle(name) for name in names}
         self.engine = Engine.from_settings(muscles, self.settings)
+        if self.engine.joints is not None:
+            self._declare_joints()
         # Fill in every default so the parameter list shows the complete, effective set.
         self.set_parameters([rclpy.parameter.Parameter(muscle_parameter(m, k), value=v)
                              for m, values in self.engine.bank.params.items() for k, v in values.items()])
@@ -105,10 +108,13 @@ class MuscleNodeBehaviour:
 
         drive_topic = self.settings["input_mode"]  # 'excitation' or 'activation'
         self.sub_drive = self.create_subscription(JointState, drive_topic, self._on_drive, INPUT_QOS, raw=True)
-        self.sub_lengths = self.create_subscription(JointState, "musculotendon_state", self._on_lengths, INPUT_QOS, raw=True)
+        self.length_role = "musculotendon_state" if self.engine.joints is None else "joint_states"
+        on_lengths = self._on_lengths if self.engine.joints is None else self._on_joint_states
+        self.sub_lengths = self.create_subscription(JointState, self.length_role, on_lengths, INPUT_QOS, raw=True)
         self.pub_force = self._create_output_publisher("tendon_force")
         self.pub_state = self._create_output_publisher("muscle_state")
         self.pub_details = [self._create_output_publisher(t) for t in DETAIL_TOPICS]
+        self.pub_geometry = {t: self._create_output_publisher(t) for t in GEOMETRY_ROLES} if self.engine.joints else {}
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", OUTPUT_QOS)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(SetBool, "~/record", self._on_record)
@@ -125,7 +131,7 @@ class MuscleNodeBehaviour:
         self._counts_reported = {}
         self.create_timer(self.settings["diagnostics_period"], self._publish_diagnostics)
         self.get_logger().info(
-            f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and 'musculotendon_state'"
+            f"{len(names)} muscles at {self.settings['rate_hz']:g} Hz, input '{drive_topic}' and '{self.length_role}'"
         )
 
     def _create_output_publisher(self, topic):
@@ -184,6 +190,16 @@ class MuscleNodeBehaviour:
                 given[key] = coerce_muscle_value(muscle, key, value)
         return validate_muscle(muscle, given)
 
+    def _declare_joints(self):
+        """geometry.joints.<coordinate>.sign/offset (read-only): the joint_states driver's convention."""
+        values = {key: {} for key in JOINT_KEYS}
+        for c in self.engine.joints.names:
+            for key, default in JOINT_KEYS.items():
+                descriptor = ParameterDescriptor(read_only=True, dynamic_typing=True,
+                                                 description=f"coordinate {c}: q_model = sign q + offset ({key})")
+                values[key][c] = self.declare_parameter(joint_parameter(c, key), default, descriptor).value
+        self.engine.joints.set_convention(values["sign"], values["offset"])
+
     def _on_set_parameters(self, params):
         """Validate a whole request, then apply it between two ticks (this runs in the executor)."""
         if self.settings["lock_parameters"]:
@@ -241,6 +257,14 @@ class MuscleNodeBehaviour:
         if msg is not None:
             self.engine.on_lengths(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
 
+    def _on_joint_states(self, data):
+        now = self._now_ns()
+        msg = self._decode(data)
+        if self.recorder is not None:
+            self.recorder.record("joint_states", data, now, stamp_ns(msg, now))
+        if msg is not None:
+            self.engine.on_joint_states(msg.names, msg.position, msg.velocity, stamp_ns(msg, 0), now)
+
     # ---- ticks ----------------------------------------------------------------------------
     def _on_tick(self):
         if self._timer is None:  # an event queued before the timer was destroyed (deactivate)
@@ -262,6 +286,11 @@ class MuscleNodeBehaviour:
             pub.publish(data)
             if self.recorder is not None:
                 self.recorder.record(role, data, tick.time_ns)
+        if self.pub_geometry:
+            for role, data in geometry_outputs(tick.time_ns, self.engine.joints, self.settings["publish_details"]):
+                self.pub_geometry[role].publish(data)
+                if self.recorder is not None:
+                    self.recorder.record(role, data, tick.time_ns)
 
     def close(self):
         """Close the recording, if any (called on SIGINT/SIGTERM)."""
@@ -280,9 +309,10 @@ class MuscleNodeBehaviour:
             self._record_error = f"recording not started: {e}"
             self.get_logger().error(self._record_error)
             return ""
-        topics = {self.settings["input_mode"]: self.sub_drive.topic_name, "musculotendon_state": self.sub_lengths.topic_name,
+        topics = {self.settings["input_mode"]: self.sub_drive.topic_name, self.length_role: self.sub_lengths.topic_name,
                   "tendon_force": self.pub_force.topic_name, "muscle_state": self.pub_state.topic_name,
                   **{role: pub.topic_name for role, pub in zip(DETAIL_TOPICS, self.pub_details)},
+                  **{role: pub.topic_name for role, pub in self.pub_geometry.items()},
                   CONTROL_ROLE: f"{self.get_fully_qualified_name()}/control"}
         self.recorder = NodeRecorder(target, topics, self.get_fully_qualified_name(),
                                      parameter_snapshot(self.settings, self.engine, self.get_parameter("use_sim_time").value),
@@ -373,16 +403,19 @@ class MuscleNodeBehaviour:
         counts = dict(e.counts)
         new = {k: v - self._counts_reported.get(k, 0) for k, v in counts.items() if v != self._counts_reported.get(k, 0)}
         self._counts_reported = counts
+        clamped = e.joints.take_clamped() if e.joints is not None else []
         if length_stale:
-            level, message = DiagnosticStatus.ERROR, f"{length_stale} muscles without a recent musculotendon_state (lengths held{', never received' if missing else ''})"
+            level, message = DiagnosticStatus.ERROR, f"{length_stale} muscles without a recent {self.length_role} (lengths held{', never received' if missing else ''})"
         elif drive_stale:
             level, message = DiagnosticStatus.WARN, f"{drive_stale} muscles without a recent {e.bank.input_mode}: treated as 0, forces relax"
-        elif new:
+        elif new or clamped:
             level, message = DiagnosticStatus.WARN, "rejected or clamped inputs: " + ", ".join(f"{k} {v}" for k, v in new.items())
+            message += f" (outside the geometry's fit range, clamped: {', '.join(clamped)})" if clamped else ""
         else:
             level, message = DiagnosticStatus.OK, "inputs fresh"
         values = {"stale_drive": drive_stale, "stale_length": length_stale, "never_received_length": missing,
-                  "input_timeout_s": e.input_timeout, **{f"total_{k}": v for k, v in counts.items()}}
+                  "input_timeout_s": e.input_timeout, **{f"total_{k}": v for k, v in counts.items()},
+                  **({"clamped_coordinates": " ".join(clamped)} if e.joints is not None else {})}
         return self._status("inputs", level, message, values)
 
     def _muscle_statuses(self):
