@@ -8,6 +8,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from muscle_ros import batch
+from muscle_ros.bag.reader import BagReader
 from muscle_ros.distributed import TaskEngine
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
@@ -39,7 +40,8 @@ def test_verify_golden_bags_and_failed_rows(bags, tmp_path, capsys):
     for bag in BAGS:
         r = by_bag[bag.name]
         assert r["status"] == "ok" and r["verify"] == "OK" and "max relative error 0 " in r["verify_detail"], r
-        assert int(r["ticks"]) > 900 and r["mode"] == "recorded ticks"
+        with BagReader(bag) as reader:  # one tick per recorded tendon_force message
+            assert int(r["ticks"]) == reader.topics["/tendon_force"].message_count > 0 and r["mode"] == "recorded ticks"
         peaks = [float(v) for v in r["peak_forces_N"].split(";")]
         assert len(peaks) == int(r["muscles"]) == len(r["muscle_names"].split(";"))
         assert float(r["peak_force_N"]) == max(peaks) > float(r["mean_force_N"]) > 0
