@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from ..jit import jit
+from ..jit import jit_noalloc
 from . import curves, solver
 from .rows import FO, INV_LO, INV_LS, LS, MIN_FIBER_LENGTH, NEWTON_ACCEPT, NEWTON_TOLERANCE, VMAX_LO, W2
 
@@ -44,7 +44,7 @@ ACCEPT = 1e-8
 LN_MAX = 3.0
 
 
-@jit
+@jit_noalloc
 def _velocity(L, strain0, a, q):
     """Normalised fibre velocity vN = dL^M/dt / (V_max L_o) at fibre length L [m] (Eqs 39-44) and
     -dvN/dL^M [1/m] (positive where the fibre's dynamics are stable), with the tendon force
@@ -70,7 +70,7 @@ def _velocity(L, strain0, a, q):
     return vN, dvN * (tendon + fibre) * inv_afl, fse, fpe, inv_cos
 
 
-@jit
+@jit_noalloc
 def fiber_velocity(L, lmt, a, q):
     """dL^M/dt [m/s] at fibre length L [m] (Eqs 39-44), its derivative d(dL^M/dt)/dL^M [1/s],
     cos(alpha) and d cos(alpha)/dL [1/m]."""
@@ -79,14 +79,14 @@ def fiber_velocity(L, lmt, a, q):
     return q[VMAX_LO] * vN, -q[VMAX_LO] * dvN_neg, 1.0 / inv_cos, dcos
 
 
-@jit
+@jit_noalloc
 def slack_fiber_length(lmt, q):
     """Fibre length [m] at which the tendon is exactly at its slack length, floored at L_min."""
     along = max(lmt - q[LS], 0.0)
     return max(math.sqrt(along * along + q[W2]), q[MIN_FIBER_LENGTH])
 
 
-@jit
+@jit_noalloc
 def _stage(c, beta, lmt, a, x0, q):
     """Solve x = c + beta * dL^M/dt(x) (one implicit SDIRK stage), written as
     R(x) = x - c - beta V_max L_o vN(x) = 0; returns (x, converged)."""
@@ -102,7 +102,7 @@ def _stage(c, beta, lmt, a, x0, q):
     return x, False
 
 
-@jit
+@jit_noalloc
 def step(L, v_prev, lmt0, lmt1, a_stage, a1, h, lead0, lead1, gap0, gap1, q):
     """Advance fibre length L [m] over h [s]; returns (L, dL^M/dt, converged, lead, gap).
 
@@ -127,7 +127,7 @@ def step(L, v_prev, lmt0, lmt1, a_stage, a1, h, lead0, lead1, gap0, gap1, q):
     return y2, v2, ok1 and ok2, v1 - v_prev, v2 - v1
 
 
-@jit
+@jit_noalloc
 def equilibrium(lmt, vmt, a, q):
     """Fibre length [m] where dF^T/dt = 0 (Eq 37): dL^M/dt = dL^MT/dt cos(alpha) (Eq 22).
 
@@ -144,7 +144,7 @@ def equilibrium(lmt, vmt, a, q):
     return x
 
 
-@jit
+@jit_noalloc
 def outputs(L, lmt, q):
     """Tendon force F^T, fibre force components F^CE and F^PE [N], and pennation cos at L
     (without derivatives)."""

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..jit import jit
+from ..jit import jit_noalloc
 from . import activation, elastic, rigid
 from .rows import A_MIN, ACTIVATION_ONLY, ELASTIC, KIND, MAX_LENGTH, MIN_FIBER_LENGTH, TAU_ACT, TAU_DEACT
 
@@ -39,7 +39,7 @@ MAX_ACTIVATION_STEP = 0.02
 MAX_ACTIVATION_SUBSTEPS = 16
 
 
-@jit
+@jit_noalloc
 def _geometry(q, s, lmt, vmt):
     """L^MT and dL^MT/dt with bad values held at the state's last valid ones, and their flags."""
     flag = 0
@@ -52,7 +52,7 @@ def _geometry(q, s, lmt, vmt):
     return lmt, vmt, flag
 
 
-@jit
+@jit_noalloc
 def _drive(s, drive):
     """The drive with a non-finite value held and one outside [0, 1] clamped, and its flags."""
     flag = 0
@@ -63,7 +63,7 @@ def _drive(s, drive):
     return drive, flag
 
 
-@jit
+@jit_noalloc
 def _substeps(q, a, target, dt, base, excitation):
     """dt / max_step substeps (`base`), more where the activation would move by more than
     MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason)."""
@@ -80,7 +80,7 @@ def _substeps(q, a, target, dt, base, excitation):
     return max(int(min(math.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)), base)
 
 
-@jit
+@jit_noalloc
 def _activation_path(q, a, a_start, target, h, k, n, excitation):
     """Activation at t + gamma h and t + h of substep k of n (a: the value at t, a_start: at the
     call's start); `target` is the drive clamped to [min_activation, 1]."""
@@ -93,7 +93,7 @@ def _activation_path(q, a, a_start, target, h, k, n, excitation):
     return target + gap * math.exp(-elastic.GAMMA * h * rate), target + gap * math.exp(-h * rate)
 
 
-@jit
+@jit_noalloc
 def _advance(q, s, lmt0, lmt, target, dt, n, excitation):
     """n equal substeps over dt from L^MT lmt0 to lmt (linear); returns the SOLVER_FAILED flag."""
     flag = 0
@@ -117,7 +117,7 @@ def _advance(q, s, lmt0, lmt, target, dt, n, excitation):
     return flag
 
 
-@jit
+@jit_noalloc
 def _evaluate(q, s, lmt, vmt, out, i):
     """The outputs of muscle i at its state and these inputs, into out[:, i]."""
     a = s[A]
@@ -132,7 +132,7 @@ def _evaluate(q, s, lmt, vmt, out, i):
     out[PENNATION, i], out[ACTIVE, i], out[PASSIVE, i] = math.acos(min(cos, 1.0)), fce, fpe
 
 
-@jit
+@jit_noalloc
 def _hold_bad(out, last, i):
     """FORCE_HELD when any output of muscle i is not finite or its force negative: then the last
     outputs are held."""
@@ -146,7 +146,7 @@ def _hold_bad(out, last, i):
     return FORCE_HELD
 
 
-@jit
+@jit_noalloc
 def step(P, S, drive, lmt, vmt, dt, max_step, excitation, out, flags, last):
     """Advance every muscle by dt [s] with inputs held at these values (see the module docstring);
     max_step [s]: the longest substep."""
@@ -163,7 +163,7 @@ def step(P, S, drive, lmt, vmt, dt, max_step, excitation, out, flags, last):
         flags[i] = flag | _hold_bad(out, last, i)
 
 
-@jit
+@jit_noalloc
 def reset(P, S, lmt, vmt, a, out, last):
     """Every muscle at equilibrium for these inputs (bad ones replaced by the state's LMT and VMT):
     activation a (already in [min_activation, 1]), elastic tendons where dF^T/dt = 0."""
@@ -179,7 +179,7 @@ def reset(P, S, lmt, vmt, a, out, last):
         _hold_bad(out, last, i)
 
 
-@jit
+@jit_noalloc
 def keep_fiber_lengths(P, S, fiber_length, keep):
     """Fibre lengths `fiber_length` [m] for the elastic muscles where `keep` (floored at their
     shortest), with the velocity there and no predictor history."""

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from ..jit import jit
+from ..jit import jit_noalloc
 
 TINY_LENGTH = 1e-300  # keeps 0/0 finite for an unpennated, slack rigid musculotendon
 
@@ -23,7 +23,7 @@ def minimum_fiber_length(optimal_fiber_length, w, maximum_pennation_angle):
     return max(w / math.sin(maximum_pennation_angle), 0.01 * optimal_fiber_length)
 
 
-@jit
+@jit_noalloc
 def rigid_tendon(lmt, vmt, tendon_slack_length, w):
     """Fibre length L^M [m], cos(alpha) and fibre velocity [m/s] for an inextensible tendon.
 

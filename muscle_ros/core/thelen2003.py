@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..jit import jit
+from ..jit import jit_noalloc
 from .elementwise import elementwise
 from .rows import (FV_BAND_TOP, FV_INV_AF, FV_K2, FV_K2_FLEN, INV_KSHAPE_ACTIVE, PASSIVE_RATE, PASSIVE_SCALE,
                    PASSIVE_SLOPE, TENDON_KLIN, TOE_RATE, TOE_SLOPE, TOE_STRAIN)
@@ -46,7 +46,7 @@ def derived(p):
     }
 
 
-@jit
+@jit_noalloc
 def active_fl(lN, q):
     """Thelen 2003's Gaussian active curve, OpenSim calcfal: fal = exp(-(lN - 1)^2 / KshapeActive)."""
     d = lN - 1.0
@@ -55,14 +55,14 @@ def active_fl(lN, q):
     return f, (-2.0 * g) * d * f
 
 
-@jit
+@jit_noalloc
 def passive_fl(lN, q):
     """Thelen 2003's passive curve, OpenSim calcfpe: (exp(kPE (lN - 1)/e0M) - 1)/(exp(kPE) - 1) for lN > 1, else 0."""
     e = math.exp(q[PASSIVE_RATE] * max(lN - 1.0, 0.0))
     return (e - 1.0) * q[PASSIVE_SCALE], q[PASSIVE_SLOPE] * e * (1.0 if lN > 1.0 else 0.0)
 
 
-@jit
+@jit_noalloc
 def tendon_fl(strain, q):
     """Thelen 2003's tendon force-strain curve, OpenSim calcfse / calcDfseDtlN: 0 when slack, exponential toe for
     0 < strain <= eToe = 99 e0T e^3/(166 e^3 - 67), then klin (strain - eToe) + 0.33 with
@@ -75,7 +75,7 @@ def tendon_fl(strain, q):
     return f, q[TOE_SLOPE] * toe_exp * (1.0 if strain > 0.0 else 0.0)
 
 
-@jit
+@jit_noalloc
 def _fv_branch(shortening, q):
     """Thelen 2003 Eq 7 as OpenSim's calcdlceN uses it, divided by a fal: b/(a fal) = alpha + beta ft;
     shortening (ft <= 1): 1 + ft/Af; lengthening: (2 + 2/Af)(Flen - ft)/(Flen - 1)."""
@@ -84,7 +84,7 @@ def _fv_branch(shortening, q):
     return alpha_l + (1.0 - alpha_l) * s, (q[FV_INV_AF] + k2) * s - k2
 
 
-@jit
+@jit_noalloc
 def fv_inverse(ft, a, q):
     """OpenSim calcdlceN / calcDdlceDaFalFv (Thelen 2003 Eq 6): vN = c (ft - 1)/(b/(a fal)),
     c = 0.25 + 0.75 a, on 0 < ft < fv_linear_extrap_threshold Flen, extended linearly (C1)
@@ -97,7 +97,7 @@ def fv_inverse(ft, a, q):
     return c * (fc - 1.0) * inv_d + slope * (ft - fc), slope
 
 
-@jit
+@jit_noalloc
 def fv(vN, a, q):
     """Exact inverse of fv_inverse (including its linear extrapolation): ft = Fm/(a fal)
     = (c + alpha vN)/(c - beta vN) on the curve, linear below vN = -c (ft = 0) and above the
