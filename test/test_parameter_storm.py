@@ -22,7 +22,9 @@ NAMES = list(MUSCLES)
 A = 0.5
 STORM_S = 4.0
 REQUEST_PERIOD = 0.01  # [s] per client: ~100 requests/s each
-MAX_IN_FLIGHT = 20  # per client
+# per client: the two clients together stay below the depth (10) of the parameter services' request
+# queue (keep last 10), so a slow node never drops a request and leaves its future pending
+MAX_IN_FLIGHT = 4
 
 
 class Client:
