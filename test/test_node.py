@@ -198,7 +198,15 @@ def test_bad_messages_are_counted_and_never_reach_the_forces(ros):
     d = Driver(ros, "activation")
     d.wait_connected()
     names, a, lmt = list(RIGID), [0.5, 0.5, 0.5], [0.3, 0.27, 0.25]
-    good = d.run(0.3, names, a, lmt, [0, 0, 0]).effort
+    d.run(0.3, names, a, lmt, [0, 0, 0])
+
+    def settled():  # the good inputs reached the outputs (a loaded machine delivers them late)
+        d.send(names, a, lmt, [0, 0, 0])
+        f = [m.effort for m in d.forces[-3:]]
+        return len(f) == 3 and np.array_equal(f[0], f[2]) and not np.array_equal(f[2], d.forces[0].effort)
+
+    ros.spin_until(settled, what="the forces of the good inputs")
+    good = d.forces[-1].effort
 
     def bad():
         d.send(["simple", "nobody"], [math.nan, 0.3])  # NaN rejected, unknown name rejected
