@@ -18,6 +18,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/geometry", glob("config/geometry/*.npz")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     python_requires=">=3.10",
@@ -29,6 +30,7 @@ setup(
                  "psutil", "colcon-common-extensions", "colcon-ros", "matplotlib",
                  "mujoco"],
         "plot": ["matplotlib"],
+        "osim": ["opensim==4.6", "scipy"],  # muscle_fit_geometry (the node reads its files without OpenSim)
     },
     zip_safe=True,
     entry_points={
@@ -39,6 +41,7 @@ setup(
             "muscle_plot_curves = muscle_ros.plots:plot_curves_main",
             "muscle_plot_bag = muscle_ros.plots:plot_bag_main",
             "muscle_replay = muscle_ros.replay:main",
+            "muscle_fit_geometry = muscle_ros.fit_geometry:main",
             "emg_node = muscle_ros.emg_node:main",
             "emg_replay = muscle_ros.emg_replay:main",
             "muscle_emg_mvc = muscle_ros.emg_mvc:main",
