@@ -15,8 +15,8 @@ drives the same Engine as muscle_node (engine.py) in one of two ways:
   the parameters' rate_hz) from the first input's log time to the last, each input applied at the
   first tick at or after its log time. Recorded parameter changes and resets are not applied.
 
-The output (--output, default `<INPUT without .mcap>_replay` beside INPUT; an existing non-empty
-output is refused) is itself a muscle_node recording: the inputs used, the control events applied,
+The output (--output, default `<INPUT without .mcap>_replay` beside INPUT, but none with --verify
+unless --output is given; an existing non-empty output is refused) is itself a muscle_node recording: the inputs used, the control events applied,
 the six output topics at every tick, and the `muscle_ros` metadata record with the parameters, so
 it can be replayed and verified in turn. With --live nothing is written: the inputs are published
 into ROS with /clock, paced at --speed times real time, for a node running with use_sim_time.
@@ -427,7 +427,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/replay.py) for details.")
     p.add_argument("input", type=Path, help="rosbag2 MCAP bag directory or .mcap file")
     p.add_argument("--params-file", type=Path, help="ROS params YAML (first node entry); wins over the recording's parameters")
-    p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay); a name ending in .mcap writes one bare file")
+    p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay; with --verify: none); "
+                                               "a name ending in .mcap writes one bare file")
     p.add_argument("--topic", action="append", metavar="ROLE=/name",
                    help=f"the bag topic of a role ({', '.join(INPUT_ROLES)}; outputs: {', '.join(OUTPUT_ROLES)}); repeatable")
     p.add_argument("--rate", type=float, metavar="HZ", help="fixed tick rate [Hz] (default: rate_hz of the parameters); implies fixed-rate ticks")
@@ -486,17 +487,18 @@ def main(argv=None) -> int:
         if not recorded and not has_inputs:
             raise ReplayError(f"{args.input}: the input topics {', '.join(inputs.values())} hold no messages: nothing to replay at a fixed rate")
         control = recorded_topics.get(CONTROL_ROLE) if recorded else None
-        output = args.output or default_output(args.input)
+        output = None if args.verify and args.output is None else args.output or default_output(args.input)
         out_topics = {**inputs, **({CONTROL_ROLE: control} if control else {}), **outputs}
-        writer = open_output(output, params.settings["record.compression"])
+        writer = open_output(output, params.settings["record.compression"]) if output is not None else None
         started = time.perf_counter()
         progress = Progress(reader.time_span)
         try:
-            for topic, type_name in topic_types(out_topics).items():
-                writer.add_topic(topic, type_name)
             replayer = Replayer(params, out_topics, writer)
-            snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
-            writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(args.input)})
+            if writer is not None:
+                for topic, type_name in topic_types(out_topics).items():
+                    writer.add_topic(topic, type_name)
+                snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
+                writer.add_metadata(METADATA_NAME, {**recording_metadata(params.node_name, snapshot, out_topics), "replay_of": str(args.input)})
             verifier = Verifier(args.tolerance, replayer.engine.names, reader.time_span[0]) if args.verify else None
             if recorded:
                 run_recorded(reader, replayer, inputs, control, outputs, verifier, progress)
@@ -504,13 +506,14 @@ def main(argv=None) -> int:
                 run_fixed(reader, replayer, inputs, args.rate or params.settings["rate_hz"], progress)
         finally:
             progress.close()
-            writer.close()
+            if writer is not None:
+                writer.close()
         elapsed = time.perf_counter() - started
         span = reader.time_span
         bag_s = (span[1] - span[0]) * 1e-9 if span else 0.0
         how = "recorded ticks" if recorded else f"fixed rate {args.rate or params.settings['rate_hz']:g} Hz"
         print(f"{PROG}: {replayer.ticks} ticks ({how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
-              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {output}")
+              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time)" + (f" -> {output}" if output is not None else ", nothing written"))
         if verifier is not None:
             status, text = verifier.report()
             print(text, file=sys.stdout if status == 0 else sys.stderr)
