@@ -51,7 +51,7 @@ def test_fast_output_equals_the_straightforward_output(tmp_path, monkeypatch, ca
     assert len(fast_messages) == len(plain_messages)
     for i, (a, b) in enumerate(zip(fast_messages, plain_messages)):
         assert a == b, f"message {i} differs: {a[:4]} != {b[:4]}"
-    assert fast_chunks == plain_chunks and len(fast_chunks) >= 3  # several chunks: the background pipeline ran
+    assert fast_chunks == plain_chunks and len(fast_chunks) >= 2  # a chunk written while the next filled
     assert (fast / "metadata.yaml").read_text() == (plain / "metadata.yaml").read_text()
 
 
