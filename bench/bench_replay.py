@@ -9,7 +9,8 @@ excitation and musculotendon_state (lengths with velocities) of N random model-3
 runs `muscle_replay BAG --params-file PARAMS --output OUT` (fixed-rate ticks at 1 kHz, zstd output
 with the inputs and the six output topics) twice, in-process:
 
-1. plain: the replay time and the real-time factor (bag seconds per replay second);
+1. plain: the replay time and the real-time factor (bag seconds per replay second); then that
+   output (a muscle_node recording) replayed with --verify (compare only, nothing written);
 2. timed: the same with wall-clock timers wrapped around the leaves of the work, for the split of
    time between reading the bag (MCAP parsing, decompression), decoding the JointStates, the engine's
    input handling, the model (Engine.tick: MuscleBank.step), building and encoding the output
@@ -17,7 +18,7 @@ with the inputs and the six output topics) twice, in-process:
    0.5 µs a call, so this run's total is a little longer than the plain one.
 
 --quick: 2 s and 10 muscles (a smoke run). --json FILE writes the figures. A script, not a test: it
-asserts nothing about timing. The issue's goal is a real-time factor of at least 20.
+asserts nothing about timing. The issue's goals: a real-time factor of at least 20, 50 with --verify.
 """
 from __future__ import annotations
 
@@ -48,6 +49,7 @@ from muscle_ros.recording import params_yaml  # noqa: E402
 
 RATE = 1000.0  # [Hz] of the inputs and of the replay's ticks
 GOAL = 20.0  # real-time factor asked for
+VERIFY_GOAL = 50.0  # the same with --verify
 
 
 def make_bag(path: Path, params_path: Path, n: int, seconds: float) -> None:
@@ -127,12 +129,12 @@ class Timers:
             setattr(owner, attr, original)
 
 
-def run_replay(bag: Path, params: Path, out: Path) -> tuple[float, str]:
-    """One in-process replay: (wall seconds, its stdout line)."""
+def run_replay(*args) -> tuple[float, str]:
+    """One in-process `muscle_replay ARGS`: (wall seconds, its stdout)."""
     stdout = io.StringIO()
     start = time.perf_counter()
     with contextlib.redirect_stdout(stdout):
-        status = replay.main([str(bag), "--params-file", str(params), "--output", str(out)])
+        status = replay.main([str(a) for a in args])
     elapsed = time.perf_counter() - start
     if status != 0:
         raise SystemExit(f"muscle_replay failed with status {status}")
@@ -159,7 +161,9 @@ def main(argv=None) -> int:
             span = (r.time_span[1] - r.time_span[0]) * 1e-9
             in_messages = r.message_count
         input_mb = sum(f.stat().st_size for f in bag.iterdir()) / 1e6
-        plain_s, line = run_replay(bag, params, work / "out_plain")
+        plain_s, line = run_replay(bag, "--params-file", params, "--output", work / "out_plain")
+        # the output is a muscle_node recording: replay it with --verify (compare, write nothing)
+        verify_s, verify_text = run_replay(work / "out_plain", "--verify")
         output_mb = sum(f.stat().st_size for f in (work / "out_plain").iterdir()) / 1e6
         with Timers() as timers:
             timers.wrap_generator(BagReader, "messages", "read bag (MCAP parse, decompress)")
@@ -171,7 +175,7 @@ def main(argv=None) -> int:
             timers.wrap(replay, "encode_outputs", "build + encode outputs")
             timers.wrap(BagWriter, "write", "write output bag")
             timers.wrap(BagWriter, "close", "write output bag")
-            timed_s, _ = run_replay(bag, params, work / "out_timed")
+            timed_s, _ = run_replay(bag, "--params-file", params, "--output", work / "out_timed")
         split = dict(timers.seconds)
         split["other (replay loop)"] = timed_s - sum(split.values())
     finally:
@@ -185,21 +189,24 @@ def main(argv=None) -> int:
     print(f"Reproduce (from the repository root): `{command}`\n")
     print(f"Input: {seconds:g} s, {n} model-3b muscles, {in_messages} messages at 1 kHz, {input_mb:.1f} MB (made in {make_s:.1f} s); "
           f"output {output_mb:.1f} MB")
-    print(f"{line}\n")
+    print(f"{line}\n{verify_text.splitlines()[-1]}\n")
     print(f"| replay | time [s] | real-time factor |\n|---|---:|---:|\n| plain | {plain_s:.2f} | {rtf:.1f}x |\n"
-          f"| timed | {timed_s:.2f} | {span / timed_s:.1f}x |\n")
+          f"| timed | {timed_s:.2f} | {span / timed_s:.1f}x |\n| --verify of the plain output | {verify_s:.2f} | {span / verify_s:.1f}x |\n")
     print("| part (timed run) | time [s] | share | per tick [µs] |\n|---|---:|---:|---:|")
     ticks = int(seconds * RATE)
     for label, s in split.items():
         print(f"| {label} | {s:.2f} | {100 * s / timed_s:.0f} % | {1e6 * s / ticks:.1f} |")
     verdict = "met" if rtf >= GOAL else "missed"
-    print(f"\nGoal {GOAL:g}x real time: {verdict} ({rtf:.1f}x).")
+    verify_rtf = span / verify_s
+    print(f"\nGoal {GOAL:g}x real time: {verdict} ({rtf:.1f}x); with --verify {VERIFY_GOAL:g}x: "
+          f"{'met' if verify_rtf >= VERIFY_GOAL else 'missed'} ({verify_rtf:.1f}x).")
     if args.json:
         args.json.write_text(json.dumps({
             "machine": {"cpu": cpu, "numpy": np.__version__, "python": platform.python_version()},
             "command": command, "seconds": seconds, "muscles": n, "input_messages": in_messages, "input_mb": input_mb,
             "output_mb": output_mb, "replay_s": plain_s, "real_time_factor": rtf, "timed_replay_s": timed_s,
-            "split_s": split, "goal": GOAL}, indent=2))
+            "split_s": split, "goal": GOAL,
+            "verify_s": verify_s, "verify_real_time_factor": verify_rtf, "verify_goal": VERIFY_GOAL}, indent=2))
     return 0
 
 

@@ -214,6 +214,11 @@ class Verifier:
         where = f"topic {message.topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
         if arrays is None:
             return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
+        if encode_outputs(t, self.names, [(None, arrays)])[0][1] == message.data:
+            # the replayed message, encoded as the node encodes it, is the recorded one byte for byte:
+            # every value equal (encoding is a few µs, decoding and comparing each field several times that)
+            self.values += sum(len(a) for a in arrays)
+            return None
         msg = cdr.decode_joint_state(message.data)
         if msg.names != self.names:
             return self._fail(np.inf, f"{where}: muscle names {msg.names} != replayed {self.names}")
