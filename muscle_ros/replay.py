@@ -366,7 +366,7 @@ def open_output(path: Path, compression: str) -> BagWriter:
     if path.exists() and (path.stat().st_size > 0 if path.is_file() else any(path.iterdir())):
         raise ReplayError(f"output {path} exists and is not empty: give another --output or remove it")
     try:
-        return BagWriter(path, compression=compression, bare=bare, background_compression=True)
+        return BagWriter(path, compression=compression, bare=bare)
     except OSError as e:
         raise ReplayError(f"output {path}: cannot create: {e}") from e
 

@@ -1,5 +1,5 @@
-"""ChunkWriter writes the bytes the mcap library's Writer writes (the fast message path and the
-background compression change how, not what)."""
+"""ChunkWriter writes the bytes the mcap library's Writer writes (its fast message path changes how,
+not what)."""
 import io
 
 import numpy as np
@@ -34,12 +34,11 @@ def _write(writer_class, compression, **kw) -> bytes:
 
 
 @pytest.mark.parametrize("compression", COMPRESSIONS, ids=lambda c: c.name)
-@pytest.mark.parametrize("background", (False, True))
-def test_same_bytes_as_the_mcap_writer(compression, background):
+def test_same_bytes_as_the_mcap_writer(compression):
     expected = _write(Writer, compression)
-    written = _write(ChunkWriter, compression, background=background)
+    written = _write(ChunkWriter, compression)
     assert ChunkWriter(io.BytesIO()).fast  # the installed mcap has the private state the fast path uses
     assert written == expected
     summary = make_reader(io.BytesIO(written)).get_summary()
-    assert len(summary.chunk_indexes) > 10  # several chunks were compressed (in the background: pipelined)
+    assert len(summary.chunk_indexes) > 10  # several chunks, each finalised from the fast path
     assert sum(1 for _ in make_reader(io.BytesIO(written)).iter_messages()) == 600

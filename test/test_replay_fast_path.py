@@ -1,6 +1,6 @@
-"""The replay's fast output path (ChunkWriter: one-call message records, chunks compressed on a
-thread) writes what the straightforward path (the mcap library's Writer, compressing inline) does,
-message by message: topics, order, sequence numbers, log and publish times, bytes."""
+"""The replay's fast output path (ChunkWriter: one-call message records; --verify: outputs compared
+without decoding) gives what the straightforward path (the mcap library's Writer) does, message by
+message: topics, order, sequence numbers, log and publish times, bytes."""
 import shutil
 from pathlib import Path
 
@@ -15,7 +15,7 @@ from muscle_ros.bag.reader import BagReader
 GOLDEN = Path(__file__).resolve().parent / "data" / "golden"
 
 
-def _plain_writer(stream, *, background, **kwargs):
+def _plain_writer(stream, **kwargs):
     """The mcap library's own Writer, as BagWriter used it before ChunkWriter."""
     return Writer(stream, **kwargs)
 
@@ -51,7 +51,7 @@ def test_fast_output_equals_the_straightforward_output(tmp_path, monkeypatch, ca
     assert len(fast_messages) == len(plain_messages)
     for i, (a, b) in enumerate(zip(fast_messages, plain_messages)):
         assert a == b, f"message {i} differs: {a[:4]} != {b[:4]}"
-    assert fast_chunks == plain_chunks and len(fast_chunks) >= 2  # a chunk written while the next filled
+    assert fast_chunks == plain_chunks and len(fast_chunks) >= 2  # a chunk finalised from the fast path
     assert (fast / "metadata.yaml").read_text() == (plain / "metadata.yaml").read_text()
 
 

@@ -15,8 +15,7 @@ What it writes matches rosbag2's MCAP storage plugin (Jazzy, bag metadata versio
   empty for this storage-level compression), with chunk CRCs.
 
 The MCAP records themselves are written by the ``mcap`` library's ``Writer``, through
-:class:`~muscle_ros.bag.chunk_writer.ChunkWriter` (the same bytes, a faster message path, and
-optionally chunks compressed on a background thread).
+:class:`~muscle_ros.bag.chunk_writer.ChunkWriter` (the same bytes, a faster message path).
 """
 
 from __future__ import annotations
@@ -141,9 +140,7 @@ class BagWriter:
     it by at most the chunk being written and the summary), ``max_duration`` [s] before the
     message that is that much later than the file's first.  Each split file is complete on its
     own: its schemas, channels, metadata records and summary.  I/O errors (``OSError``)
-    propagate.  ``background_compression`` compresses each finished chunk on a worker thread
-    while the next fills (ignored with ``max_file_size``); the files are the same.  Use as a
-    context manager or call :meth:`close`.
+    propagate.  Use as a context manager or call :meth:`close`.
     """
 
     def __init__(
@@ -156,7 +153,6 @@ class BagWriter:
         max_file_size: int = 0,
         max_duration: float = 0.0,
         ros_distro: str | None = None,
-        background_compression: bool = False,
     ):
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, not {compression!r}")
@@ -170,8 +166,6 @@ class BagWriter:
         self.chunk_size = chunk_size
         self.max_file_size = max_file_size
         self._max_duration_ns = round(max_duration * 1e9)
-        # A file split by size needs its size after every write: no chunk may be pending then.
-        self._background = background_compression and not max_file_size
         self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO", "jazzy")
         self._topics: dict[str, _Topic] = {}
         self._files: list[_FileInfo] = []
@@ -290,7 +284,6 @@ class BagWriter:
         self._files.append(_FileInfo(path.name))
         self._mcap = ChunkWriter(
             self._stream,
-            background=self._background,
             chunk_size=self.chunk_size,
             compression=COMPRESSIONS[self.compression],
             # No attachments are written: an empty attachment index group is flagged invalid.
