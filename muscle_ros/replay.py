@@ -221,13 +221,13 @@ class Verifier:
         where = f"topic {message.topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
         if arrays is None:
             return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
-        if encode_outputs(t, self.names, [(None, arrays)])[0][1] == message.data:
+        names = self.names_by_topic.get(message.topic, self.names)
+        if encode_outputs(t, names, [(None, arrays)])[0][1] == message.data:
             # the replayed message, encoded as the node encodes it, is the recorded one byte for byte:
             # every value equal (encoding is a few µs, decoding and comparing each field several times that)
             self.values += sum(len(a) for a in arrays)
             return None
         msg = cdr.decode_joint_state(message.data)
-        names = self.names_by_topic.get(message.topic, self.names)
         if msg.names != names:
             return self._fail(np.inf, f"{where}: names {msg.names} != replayed {names}")
         for field, recorded, replayed in zip(FIELDS, (msg.position, msg.velocity, msg.effort), arrays):
