@@ -15,8 +15,8 @@ drives the same Engine as muscle_node (engine.py) in one of two ways:
   the parameters' rate_hz) from the first input's log time to the last, each input applied at the
   first tick at or after its log time. Recorded parameter changes and resets are not applied.
 
-The output (--output, default `<INPUT without .mcap>_replay` beside INPUT; an existing non-empty
-output is refused) is itself a muscle_node recording: the inputs used, the control events applied,
+The output (--output, default `<INPUT without .mcap>_replay` beside INPUT, but none with --verify
+unless --output is given; an existing non-empty output is refused) is itself a muscle_node recording: the inputs used, the control events applied,
 the six output topics at every tick, and the `muscle_ros` metadata record with the parameters, so
 it can be replayed and verified in turn. With --live nothing is written: the inputs are published
 into ROS with /clock, paced at --speed times real time, for a node running with use_sim_time.
@@ -221,8 +221,13 @@ class Verifier:
         where = f"topic {message.topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
         if arrays is None:
             return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
-        msg = cdr.decode_joint_state(message.data)
         names = self.names_by_topic.get(message.topic, self.names)
+        if encode_outputs(t, names, [(None, arrays)])[0][1] == message.data:
+            # the replayed message, encoded as the node encodes it, is the recorded one byte for byte:
+            # every value equal (encoding is a few µs, decoding and comparing each field several times that)
+            self.values += sum(len(a) for a in arrays)
+            return None
+        msg = cdr.decode_joint_state(message.data)
         if msg.names != names:
             return self._fail(np.inf, f"{where}: names {msg.names} != replayed {names}")
         for field, recorded, replayed in zip(FIELDS, (msg.position, msg.velocity, msg.effort), arrays):
@@ -450,7 +455,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/replay.py) for details.")
     p.add_argument("input", type=Path, help="rosbag2 MCAP bag directory or .mcap file")
     p.add_argument("--params-file", type=Path, help="ROS params YAML (first node entry); wins over the recording's parameters")
-    p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay); a name ending in .mcap writes one bare file")
+    p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay; with --verify: none); "
+                                               "a name ending in .mcap writes one bare file")
     p.add_argument("--topic", action="append", metavar="ROLE=/name",
                    help=f"the bag topic of a role ({', '.join(INPUT_ROLES)}; outputs: {', '.join(OUTPUT_ROLES)}); repeatable")
     p.add_argument("--rate", type=float, metavar="HZ", help="fixed tick rate [Hz] (default: rate_hz of the parameters); implies fixed-rate ticks")
@@ -602,10 +608,12 @@ def main(argv=None) -> int:
                 raise ReplayError(f"{args.input}: the input topics {', '.join(source.inputs.values())} hold no messages")
             rate = args.rate or (source.params.settings["rate_hz"] if source.params else 1000.0)
             return live(source.reader, source.inputs, rate, args.speed, [PROG, *ros_args])
-        result = replay_offline(source, args.params_file is not None, mapping, args.rate, args.output, verify=args.verify, tolerance=args.tolerance)
+        write = not (args.verify and args.output is None)  # --verify alone writes nothing
+        result = replay_offline(source, args.params_file is not None, mapping, args.rate, args.output, write=write, verify=args.verify,
+                                tolerance=args.tolerance)
         bag_s, elapsed = result.bag_seconds, result.elapsed
         print(f"{PROG}: {result.ticks} ticks ({result.how}) over {bag_s:.3f} s of bag time in {elapsed:.3f} s "
-              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time) -> {result.output}")
+              f"({bag_s / elapsed if elapsed > 0 else 0.0:.1f}x real time)" + (f" -> {result.output}" if result.output is not None else ", nothing written"))
         if result.verify is not None:
             status, text = result.verify
             print(text, file=sys.stdout if status == 0 else sys.stderr)

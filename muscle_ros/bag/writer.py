@@ -14,7 +14,8 @@ What it writes matches rosbag2's MCAP storage plugin (Jazzy, bag metadata versio
 - chunks compressed with ``none``, ``zstd`` or ``lz4`` (rosbag2 leaves ``compression_format``
   empty for this storage-level compression), with chunk CRCs.
 
-The MCAP records themselves are written by the ``mcap`` library's ``Writer``.
+The MCAP records themselves are written by the ``mcap`` library's ``Writer``, through
+:class:`~muscle_ros.bag.chunk_writer.ChunkWriter` (the same bytes, a faster message path).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from typing import Mapping, Sequence
 import yaml
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, IndexType, Writer
 
+from .chunk_writer import ChunkWriter
 from .schemas import message_definition, normalize_type, type_hash
 
 METADATA_VERSION = 9
@@ -280,7 +282,7 @@ class BagWriter:
             path = self.path / f"{self.path.name}_{len(self._files)}.mcap"
         self._stream = open(path, "wb")
         self._files.append(_FileInfo(path.name))
-        self._mcap = Writer(
+        self._mcap = ChunkWriter(
             self._stream,
             chunk_size=self.chunk_size,
             compression=COMPRESSIONS[self.compression],
