@@ -37,7 +37,7 @@ from muscle_ros.calibration import ceinms, trials  # noqa: E402
 from muscle_ros.calibration.optimise import PopulationEvaluator, optimise  # noqa: E402
 from muscle_ros.calibration.problem import Problem, default_specs, fit_statistics  # noqa: E402
 from muscle_ros.distributed import TaskEngine  # noqa: E402
-from muscle_ros.replay import read_parameters  # noqa: E402
+from muscle_ros.tools.replay import read_parameters  # noqa: E402
 
 DATA = ROOT / "test" / "data" / "ceinms" / "data"
 WINDOWS = ((8, 10.5), (22, 24.5), (36, 38.5), (50, 52.5))

@@ -63,7 +63,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32MultiArray
 sys.path.insert(0, sys.argv[2])
-from muscle_ros import cdr
+from muscle_ros.bag import cdr
 n = int(sys.argv[1])
 names = [f"m{i}" for i in range(n)]
 stop = []

@@ -50,7 +50,7 @@ def engine_ticks(params_path, geometry_path, repeats, ticks=2000):
     bench/bench_core.py times it)."""
     import yaml
 
-    from muscle_ros.engine import Engine
+    from muscle_ros.runtime.engine import Engine
 
     doc = yaml.safe_load(open(params_path))
     entry = next(iter(doc.values()))["ros__parameters"]

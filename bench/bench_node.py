@@ -91,7 +91,7 @@ def run(n: int, duration: float, rate: float = 1000.0, publish_details: bool = T
     params.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": {"rate_hz": rate, "publish_details": publish_details,
                                       "input_timeout": 1.0, "muscle_names": names, "muscles": ms}}}))
     exe = Path(sys.executable).parent / "muscle_node"
-    node_cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "muscle_ros.node"]
+    node_cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "muscle_ros.nodes.muscle_node"]
     if floor:
         node = start([sys.executable, str(REPO / "bench" / "floor_node.py"), str(params)], env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     else:

@@ -44,8 +44,8 @@ from bench_core import random_muscles  # noqa: E402  (after the path set-up)
 from muscle_ros import cdr, replay  # noqa: E402
 from muscle_ros.bag.reader import BagReader  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
-from muscle_ros.engine import Engine  # noqa: E402
-from muscle_ros.recording import params_yaml  # noqa: E402
+from muscle_ros.runtime.engine import Engine  # noqa: E402
+from muscle_ros.bag.recording import params_yaml  # noqa: E402
 
 RATE = 1000.0  # [Hz] of the inputs and of the replay's ticks
 GOAL = 20.0  # real-time factor asked for

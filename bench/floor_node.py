@@ -25,8 +25,8 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
-from muscle_ros import cdr
-from muscle_ros.node import DETAIL_TOPICS, INPUT_QOS, OUTPUT_QOS
+from muscle_ros.bag import cdr
+from muscle_ros.nodes.muscle_node import DETAIL_TOPICS, INPUT_QOS, OUTPUT_QOS
 
 _STAMP = struct.Struct("<iI")  # header stamp (sec, nanosec) after the 4-byte CDR header
 _DOUBLE = struct.Struct("<d")

@@ -43,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "test")]
 
 from muscle_ros.bag.reader import BagReader  # noqa: E402  (after the path set-up)
-from muscle_ros.cdr import encode_joint_state  # noqa: E402
+from muscle_ros.bag.cdr import encode_joint_state  # noqa: E402
 from ros_harness import claim_domain  # noqa: E402  (a ROS domain no test on this machine holds)
 
 INPUT_RATE = 200.0  # [Hz]
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         "rate_hz": 1000.0, "diagnostics_period": 1.0, "record.path": str(bag), "muscle_names": names, "muscles": ms}}}))
     domain, _lock = claim_domain()  # held until the script exits
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    node_cmd = ["timeout", "-k", "5", str(int(duration) + 120), sys.executable, "-m", "muscle_ros.node",
+    node_cmd = ["timeout", "-k", "5", str(int(duration) + 120), sys.executable, "-m", "muscle_ros.nodes.muscle_node",
                 "--ros-args", "--params-file", str(params)]
     log = open(work / "node.log", "w")
     wrapper = subprocess.Popen(node_cmd, env=env, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)

@@ -24,7 +24,7 @@ What it computes, on a fixed 1 kHz grid over the CMC span t = 0.030-2.494 s (246
 Outputs (test/data/walking/): the bag `gait10dof18musc_walk/` (topics /excitation: position =
 excitation; /musculotendon_state: position = L^MT, velocity = dL^MT/dt; sensor_msgs/msg/JointState
 stamped with the trial time, log time = stamp; zstd), `gait10dof18musc_thelen.yaml` (the muscles of
-subject01.osim imported with muscle_ros.osim_import, model 3b, curves thelen2003),
+subject01.osim imported with muscle_ros.tools.osim_import, model 3b, curves thelen2003),
 `reference.npz` (OpenSim 4.6 Thelen2003Muscle forward simulation of those parameters on those
 inputs, `opensim_reference.simulate_thelen(..., accuracy=1e-9, excitation_hold=True)`, plus the
 CMC Millard forces) and PROVENANCE.md is written by hand. Run from any directory:

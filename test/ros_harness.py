@@ -36,7 +36,7 @@ def claim_domain():
     raise RuntimeError("no free ROS domain id in 1-100")
 
 
-def node_command(name: str = "muscle_node", module: str = "muscle_ros.node") -> list:
+def node_command(name: str = "muscle_node", module: str = "muscle_ros.nodes.muscle_node") -> list:
     """A node's console script next to this Python (pip install -e), else its module."""
     script = Path(sys.executable).parent / name
     return [str(script)] if script.exists() else [sys.executable, "-m", module]
@@ -65,7 +65,7 @@ class RosTest:
         self.procs: list[subprocess.Popen] = []
 
     def start_node(self, params_file: Path, *ros_args: str, timeout_s: int = 300, node_args=(), command=None) -> subprocess.Popen:
-        """Start a node (muscle_node unless `command`, e.g. node_command("emg_node", "muscle_ros.emg_node"))."""
+        """Start a node (muscle_node unless `command`, e.g. node_command("emg_node", "muscle_ros.nodes.emg_node"))."""
         cmd = ["timeout", "-k", "5", str(timeout_s), *(command or node_command()), *node_args, "--ros-args", "--params-file",
                str(params_file), *ros_args]
         log = open(self.tmp_path / f"node{len(self.procs)}.log", "w")

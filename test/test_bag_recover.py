@@ -15,12 +15,13 @@ import pytest
 import yaml
 
 from bag_checks import third_party_counts
-from muscle_ros import bag_tool, replay
+from muscle_ros.tools import bag_tool
+from muscle_ros.tools import replay
 from muscle_ros.bag import recover as recover_module
 from muscle_ros.bag.reader import BagError, BagReader, BagWarning
 from muscle_ros.bag.recover import bag_files, inspect, recover
 from muscle_ros.bag.writer import BagWriter, Qos
-from muscle_ros.cdr import encode_joint_state
+from muscle_ros.bag.cdr import encode_joint_state
 
 NAMES = [f"m{i}" for i in range(10)]
 T0 = 1_700_000_000_000_000_000

@@ -21,12 +21,12 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 
-from muscle_ros import cdr
+from muscle_ros.bag import cdr
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.bag.rewrite import copy_file
 from muscle_ros.bag.schemas import PRIMITIVE_TYPES, SEPARATOR, message_definition
 from muscle_ros.bag.writer import BagWriter
-from muscle_ros.recording import encode_control, encode_outputs
+from muscle_ros.bag.recording import encode_control, encode_outputs
 
 DATA = Path(__file__).parent / "data"
 SHIPPED = sorted([*(DATA / "golden").glob("*/*.mcap"), *(DATA / "walking").glob("*/*.mcap")])

@@ -17,7 +17,7 @@ from rosbags.typesys import Stores, get_typestore
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.bag.schemas import SEPARATOR, message_definition, type_hash
 from muscle_ros.bag.writer import BagWriter, Qos
-from muscle_ros.cdr import encode_joint_state
+from muscle_ros.bag.cdr import encode_joint_state
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 T = TYPESTORE.types

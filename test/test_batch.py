@@ -7,7 +7,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from muscle_ros import batch
+from muscle_ros.tools import batch
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.distributed import TaskEngine
 

@@ -8,13 +8,13 @@ import pytest
 import yaml
 
 from dask_harness import LocalDaskCluster
-from muscle_ros import calibrate
+from muscle_ros.tools import calibrate
 from muscle_ros.calibration import activation, ceinms, trials
 from muscle_ros.calibration.optimise import PopulationEvaluator, optimise
 from muscle_ros.calibration.problem import Problem, default_specs
 from muscle_ros.calibration.storage import StorageError, read_storage
 from muscle_ros.distributed import TaskEngine
-from muscle_ros.replay import load_parameters, read_parameters
+from muscle_ros.tools.replay import load_parameters, read_parameters
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data" / "ceinms"

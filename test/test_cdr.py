@@ -10,7 +10,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 
-from muscle_ros.cdr import decode_joint_state, encode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state, encode_joint_state
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 NAMES = [f"muscle_{i:03d}" for i in range(100)]
@@ -68,8 +68,8 @@ def test_round_trip_with_rclpy_100_names_and_speed():
     _assert_same(decode_joint_state(ours), *values)
 
     costs = {
-        "muscle_ros.cdr.encode_joint_state": _per_call_us(lambda: encode_joint_state(*values)),
-        "muscle_ros.cdr.decode_joint_state": _per_call_us(lambda: decode_joint_state(ours)),
+        "muscle_ros.bag.cdr.encode_joint_state": _per_call_us(lambda: encode_joint_state(*values)),
+        "muscle_ros.bag.cdr.decode_joint_state": _per_call_us(lambda: decode_joint_state(ours)),
         "rclpy serialize_message": _per_call_us(lambda: serialize_message(msg)),
         "rclpy deserialize_message": _per_call_us(lambda: deserialize_message(theirs, JointState)),
     }

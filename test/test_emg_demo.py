@@ -7,7 +7,7 @@ from pathlib import Path
 
 def test_demo_runs_both_nodes_and_both_replays_verify(ros, tmp_path):
     script = Path(sys.executable).parent / "muscle_emg_demo"
-    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "muscle_ros.emg_demo"]
+    cmd = [str(script)] if script.exists() else [sys.executable, "-m", "muscle_ros.tools.emg_demo"]
     r = subprocess.run(["timeout", "-k", "5", "240", *cmd, "--out", str(tmp_path / "demo"), "--duration", "2.5"],
                        env=ros.env, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr

@@ -11,8 +11,8 @@ from std_msgs.msg import Float32MultiArray, Float64MultiArray, MultiArrayDimensi
 from muscle_ros.core import ParameterError
 from muscle_ros.emg import emg_config
 from muscle_ros.emg.engine import EmgEngine, SampleClock
-from muscle_ros.emg_input import DTYPES, decode_multiarray, feed
-from muscle_ros.emg_node_parameters import settings_and_config, snapshot
+from muscle_ros.bag.emg_messages import DTYPES, decode_multiarray, feed
+from muscle_ros.runtime.emg_node_parameters import settings_and_config, snapshot
 
 CH = ["a", "b"]
 

@@ -9,8 +9,8 @@ from scipy import signal
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension
 
 from muscle_ros.bag.writer import BagWriter
-from muscle_ros.emg_mvc import main
-from muscle_ros.emg_node_parameters import settings_and_config
+from muscle_ros.tools.emg_mvc import main
+from muscle_ros.runtime.emg_node_parameters import settings_and_config
 
 DATA = Path(__file__).parent / "data" / "emg"
 PARAMS = {"rate_hz": 500.0, "sample_rate": 1000.0, "channel_names": ["TA", "SO", "XX"],

@@ -16,11 +16,11 @@ from rclpy.serialization import deserialize_message
 
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.emg import EmgChain
-from muscle_ros.emg_node_parameters import settings_and_config
-from muscle_ros.emg_replay import main as replay_main, replay
+from muscle_ros.runtime.emg_node_parameters import settings_and_config
+from muscle_ros.tools.emg_replay import main as replay_main, replay
 
 DATA = Path(__file__).parent / "data" / "emg"
-EMG_NODE = node_command("emg_node", "muscle_ros.emg_node")
+EMG_NODE = node_command("emg_node", "muscle_ros.nodes.emg_node")
 CHANNELS = ["TA", "SO", "GM"]
 COLUMNS = [9, 13, 11]  # their columns in raw_emg.csv (1 = ME, ...)
 

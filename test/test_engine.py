@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from muscle_ros import engine as E
+from muscle_ros.runtime import engine as E
 from muscle_ros.core import ParameterError
 
 MUSCLES = {

@@ -24,12 +24,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from muscle_ros import cdr
-from muscle_ros import engine as E
+from muscle_ros.bag import cdr
+from muscle_ros.runtime import engine as E
 from muscle_ros.core import MuscleBank, ParameterError
 from muscle_ros.core.params import ALL_NAMES, NUMERIC, validate_muscle
-from muscle_ros.node import MuscleNode
-from muscle_ros.node_parameters import NODE_PARAMETERS, apply_changes, muscle_parameter
+from muscle_ros.nodes.muscle_node import MuscleNode
+from muscle_ros.runtime.node_parameters import NODE_PARAMETERS, apply_changes, muscle_parameter
 
 TOTAL = int(os.environ.get("MUSCLE_FUZZ_EXAMPLES", "10000"))
 SHARE = {"engine": 0.2, "node_bytes": 0.2, "validate": 0.4, "bank": 0.1, "apply": 0.1}

@@ -18,7 +18,7 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
 from muscle_ros.bag.reader import BagReader
-from muscle_ros.cdr import decode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state
 from muscle_ros.core import MuscleBank
 from ros_harness import RosTest, latest_status, write_params
 
@@ -34,7 +34,7 @@ PUBLISHER = r"""
 import json, math, sys, time
 import rclpy
 from sensor_msgs.msg import JointState
-from muscle_ros.cdr import encode_joint_state
+from muscle_ros.bag.cdr import encode_joint_state
 spec = json.loads(sys.argv[1])  # {"rate": Hz, "duration": s, "topics": {topic: {"position": [..], "wave": m}}}
 rclpy.init()
 node = rclpy.create_node("publisher")

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from muscle_ros.core import ParameterError
-from muscle_ros.engine import Engine
+from muscle_ros.runtime.engine import Engine
 from muscle_ros.geometry import Geometry
-from muscle_ros.joint_space import JointInputs
+from muscle_ros.runtime.joint_space import JointInputs
 
 MS = 1_000_000
 MUSCLES = {

@@ -11,12 +11,12 @@ from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
 from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 
-from muscle_ros import replay
+from muscle_ros.tools import replay
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.core import MuscleBank
-from muscle_ros.engine import Engine
-from muscle_ros.managed_node import file_parameters, params_files
-from muscle_ros.recording import decode_control
+from muscle_ros.runtime.engine import Engine
+from muscle_ros.nodes.managed_muscle_node import file_parameters, params_files
+from muscle_ros.bag.recording import decode_control
 from ros_harness import latest_status, write_params
 
 ELASTIC = {  # elastic tendons: the force depends on the state, so a missed equilibrium shows

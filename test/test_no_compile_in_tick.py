@@ -2,9 +2,11 @@
 never inside a step: the dispatchers' signature lists do not grow once a bank and engine exist."""
 import numpy as np
 
-from muscle_ros import cdr, input_rules
+from muscle_ros.bag import cdr
+
+from muscle_ros.runtime import input_rules
 from muscle_ros.core import MuscleBank, kernel
-from muscle_ros.engine import Engine
+from muscle_ros.runtime.engine import Engine
 
 MUSCLES = {"e": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.1, "tendon_slack_length": 0.2},
            "r": {"model": "2a", "max_isometric_force": 500.0, "optimal_fiber_length": 0.08, "tendon_slack_length": 0.1},

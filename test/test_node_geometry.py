@@ -89,7 +89,7 @@ def test_joint_space_node(ros):
     ros.spin_until(client.service_is_ready, what="~/record")
     future = client.call_async(SetBool.Request(data=False))
     ros.spin_until(future.done, what="recording closed")
-    out = subprocess.run(["timeout", "-k", "5", "300", sys.executable, "-m", "muscle_ros.replay", str(bag), "--verify",
+    out = subprocess.run(["timeout", "-k", "5", "300", sys.executable, "-m", "muscle_ros.tools.replay", str(bag), "--verify",
                           "--output", str(ros.tmp_path / "replayed")], env=ros.env, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "verify: OK" in out.stdout

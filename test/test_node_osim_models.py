@@ -19,7 +19,7 @@ MODELS = Path(__file__).parent / "data" / "opensim-models"
                                           ("gait2392_thelen2003muscle.osim", 92), ("Rajagopal2016.osim", 80)])
 def test_node_runs_with_imported_model(tmp_path, model, count):
     params = tmp_path / "params.yaml"
-    subprocess.run([sys.executable, "-m", "muscle_ros.osim_import", str(MODELS / model), "-o", str(params)],
+    subprocess.run([sys.executable, "-m", "muscle_ros.tools.osim_import", str(MODELS / model), "-o", str(params)],
                    check=True, capture_output=True, timeout=120)
     muscles = next(iter(yaml.safe_load(params.read_text()).values()))["ros__parameters"]["muscles"]
     assert len(muscles) == count

@@ -1,4 +1,4 @@
-"""Tests of the .osim importer (muscle_ros.osim_import) and of the parameter files in config/."""
+"""Tests of the .osim importer (muscle_ros.tools.osim_import) and of the parameter files in config/."""
 import math
 import os
 import subprocess
@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from muscle_ros.core.params import validate_muscle
-from muscle_ros.osim_import import OsimImportError, import_osim, main, params_yaml
+from muscle_ros.tools.osim_import import OsimImportError, import_osim, main, params_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "test" / "data" / "opensim-models"
@@ -297,10 +297,10 @@ def test_yaml_floats_written_with_point():
 
 
 def test_cli_subprocess(tmp_path):
-    """`python -m muscle_ros.osim_import` exits 0 and writes the selected muscles under --node-name."""
+    """`python -m muscle_ros.tools.osim_import` exits 0 and writes the selected muscles under --node-name."""
     out = tmp_path / "two.yaml"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
-    cmd = [sys.executable, "-m", "muscle_ros.osim_import", str(GAIT10), "-o", str(out),
+    cmd = [sys.executable, "-m", "muscle_ros.tools.osim_import", str(GAIT10), "-o", str(out),
            "--muscles", "soleus_r", "vasti_r", "--model", "3b", "--node-name", "muscle_node"]
     run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr

@@ -12,8 +12,8 @@ from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 
 from muscle_ros.bag.reader import BagReader
-from muscle_ros.cdr import decode_joint_state
-from muscle_ros.recording import decode_control
+from muscle_ros.bag.cdr import decode_joint_state
+from muscle_ros.bag.recording import decode_control
 from ros_harness import write_params
 
 F0 = 1000.0

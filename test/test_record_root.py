@@ -9,7 +9,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from std_srvs.srv import SetBool
 
 from muscle_ros.core import ParameterError
-from muscle_ros.record_root import confine, default_root, resolve_root
+from muscle_ros.bag.record_root import confine, default_root, resolve_root
 from ros_harness import write_params
 from test_recording_faults import MUSCLES, RATE, start
 

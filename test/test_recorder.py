@@ -13,7 +13,7 @@ import pytest
 from muscle_ros.bag.reader import BagReader, BagWarning
 from muscle_ros.bag.recorder import Recorder
 from muscle_ros.bag.writer import BagWriter
-from muscle_ros.cdr import decode_joint_state, encode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state, encode_joint_state
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 NAMES = [f"muscle_{i:03d}" for i in range(100)]

@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool
 
 from muscle_ros.bag.reader import BagReader, BagWarning
-from muscle_ros.cdr import decode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state
 from ros_harness import RosTest, latest_status, write_params
 
 MUSCLES = {"simple": {"model": "1a", "max_isometric_force": 500.0},

@@ -11,12 +11,12 @@ import pytest
 import yaml
 from sensor_msgs.msg import JointState
 
-from muscle_ros import replay
+from muscle_ros.tools import replay
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.bag.writer import BagWriter
-from muscle_ros.cdr import decode_joint_state, encode_joint_state
-from muscle_ros.engine import Engine
-from muscle_ros.recording import METADATA_NAME, OUTPUT_ROLES, decode_control
+from muscle_ros.bag.cdr import decode_joint_state, encode_joint_state
+from muscle_ros.runtime.engine import Engine
+from muscle_ros.bag.recording import METADATA_NAME, OUTPUT_ROLES, decode_control
 from ros_harness import write_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -242,7 +242,7 @@ def test_live_publishes_clock_and_inputs_that_a_sim_time_node_processes(ros, tmp
     ros.node.create_subscription(JointState, "tendon_force", forces.append, 100)
     ros.spin_until(lambda: ros.node.count_publishers("tendon_force") > 0 and ros.node.count_subscribers("/excitation") > 0,
                    what="the node")
-    cmd = ["timeout", "-k", "5", "120", sys.executable, "-m", "muscle_ros.replay", str(bag), "--live", "--rate", "1000"]
+    cmd = ["timeout", "-k", "5", "120", sys.executable, "-m", "muscle_ros.tools.replay", str(bag), "--live", "--rate", "1000"]
     proc = subprocess.Popen(cmd, env=ros.env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         ros.spin_until(lambda: proc.poll() is not None, timeout_s=60, what="muscle_replay --live")

@@ -8,7 +8,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
-from muscle_ros import replay
+from muscle_ros.tools import replay
 from muscle_ros.bag import writer as bag_writer
 from muscle_ros.bag.reader import BagReader
 

@@ -10,13 +10,14 @@ import warnings
 import pytest
 
 from bag_checks import doctor, third_party_counts
-from muscle_ros import bag_tool, replay
+from muscle_ros.tools import bag_tool
+from muscle_ros.tools import replay
 from muscle_ros.bag.reader import BagReader, BagWarning
 from muscle_ros.bag.recover import bag_files, inspect
 from muscle_ros.bag.writer import BagWriter
-from muscle_ros.cdr import encode_joint_state
+from muscle_ros.bag.cdr import encode_joint_state
 from muscle_ros.core import ParameterError
-from muscle_ros.node_parameters import check_node_value
+from muscle_ros.runtime.node_parameters import check_node_value
 from test_recording_faults import node_process, start
 
 

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import yaml
 
-from muscle_ros import replay
+from muscle_ros.tools import replay
 from muscle_ros.bag.reader import BagReader
-from muscle_ros.cdr import decode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state
 
 DATA = Path(__file__).parent / "data" / "walking"
 

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from muscle_ros.bag.reader import BagReader
-from muscle_ros.cdr import decode_joint_state
+from muscle_ros.bag.cdr import decode_joint_state
 from muscle_ros.core.bank import MuscleBank
 
 DATA = Path(__file__).parent / "data" / "walking"

@@ -27,10 +27,10 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32MultiArray, MultiArrayDimension
 
-from .core import MuscleBank
-from .demo import load_muscles, shipped_config
+from muscle_ros.core import MuscleBank
+from muscle_ros.tools.demo import load_muscles, shipped_config
 
-TRIAL = Path(__file__).resolve().parent.parent / "test" / "data" / "emg" / "raw_emg.csv"
+TRIAL = Path(__file__).resolve().parents[2] / "test" / "data" / "emg" / "raw_emg.csv"
 COLUMNS = {"TA": 9, "SO": 13, "GM": 11}  # columns of raw_emg.csv
 BLOCK = 10
 

@@ -30,7 +30,7 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError as exc:
-        raise SystemExit("muscle_ros.plots needs matplotlib: pip install matplotlib "
+        raise SystemExit("muscle_ros.tools.plots needs matplotlib: pip install matplotlib "
                          "(or the package's 'plot' extra)") from exc
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -122,7 +122,7 @@ def read_output_bag(path, muscles=None) -> dict:
     time is the message stamp relative to the first stamp in the bag; `muscles` selects columns.
     """
     from muscle_ros.bag.reader import BagReader
-    from muscle_ros.cdr import decode_joint_state
+    from muscle_ros.bag.cdr import decode_joint_state
 
     rows: dict[str, list] = {}
     with BagReader(path) as bag:

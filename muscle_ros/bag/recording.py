@@ -25,8 +25,8 @@ import yaml
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 
-from . import cdr
-from .bag.recorder import Recorder
+from muscle_ros.bag import cdr
+from muscle_ros.bag.recorder import Recorder
 
 FORMAT_VERSION = "1"
 METADATA_NAME = "muscle_ros"

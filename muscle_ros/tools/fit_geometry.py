@@ -15,7 +15,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from .geometry.opensim_fit import GOALS, MAX_GRID, SPAN_THRESHOLD, FitError, fit
+from muscle_ros.geometry.opensim_fit import GOALS, MAX_GRID, SPAN_THRESHOLD, FitError, fit
 
 
 def _range(text):

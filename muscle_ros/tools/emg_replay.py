@@ -19,12 +19,12 @@ from typing import NamedTuple
 import numpy as np
 import yaml
 
-from . import cdr
-from .bag.reader import BagError, BagReader
-from .emg.engine import EmgEngine
-from .emg_input import feed
-from .emg_node_parameters import settings_and_config
-from .recording import METADATA_NAME
+from muscle_ros.bag import cdr
+from muscle_ros.bag.reader import BagError, BagReader
+from muscle_ros.emg.engine import EmgEngine
+from muscle_ros.bag.emg_messages import feed
+from muscle_ros.runtime.emg_node_parameters import settings_and_config
+from muscle_ros.bag.recording import METADATA_NAME
 
 EMG_ROLE, EXCITATION_ROLE = "emg", "excitation"
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .jit import jit
+from muscle_ros.jit import jit
 
 NEVER = -(2**62)  # receive time of an input that never arrived [ns]
 

@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .bag.reader import BagError, BagReader
-from .core.params import ParameterError
-from .emg.engine import EmgEngine
-from .emg_input import feed
-from .emg_node_parameters import settings_and_config
-from .emg_replay import EMG_ROLE, recorded_parameters
+from muscle_ros.bag.reader import BagError, BagReader
+from muscle_ros.core.params import ParameterError
+from muscle_ros.emg.engine import EmgEngine
+from muscle_ros.bag.emg_messages import feed
+from muscle_ros.runtime.emg_node_parameters import settings_and_config
+from muscle_ros.tools.emg_replay import EMG_ROLE, recorded_parameters
 
 BLOCK = 100  # CSV rows per block through the chain
 

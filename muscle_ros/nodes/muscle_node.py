@@ -24,15 +24,15 @@ from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
-from . import cdr
-from .core import ParameterError
-from .core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
-from .core.params import ALL_NAMES, validate_muscle
-from .engine import NEVER, Engine
-from .recording import (CONTROL_ROLE, DETAIL_ROLES, GEOMETRY_ROLES, NodeRecorder, encode_outputs, geometry_outputs, output_arrays,
+from muscle_ros.bag import cdr
+from muscle_ros.core import ParameterError
+from muscle_ros.core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
+from muscle_ros.core.params import ALL_NAMES, validate_muscle
+from muscle_ros.runtime.engine import NEVER, Engine
+from muscle_ros.bag.recording import (CONTROL_ROLE, DETAIL_ROLES, GEOMETRY_ROLES, NodeRecorder, encode_outputs, geometry_outputs, output_arrays,
                         parameter_snapshot, stamp_ns)
-from .node_parameters import JOINT_KEYS, NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_parameter, muscle_parameter
-from .record_root import confine, resolve_root
+from muscle_ros.runtime.node_parameters import JOINT_KEYS, NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_parameter, muscle_parameter
+from muscle_ros.bag.record_root import confine, resolve_root
 
 OUTPUT_QOS = QoSProfile(depth=10)  # reliable, volatile, keep last 10
 # Best effort, keep last 5: matches reliable and best-effort publishers, and a burst never queues
@@ -486,7 +486,7 @@ def main(argv=None):
     node = None
     try:
         if args.managed:
-            from .managed_node import ManagedMuscleNode, params_files
+            from muscle_ros.nodes.managed_muscle_node import ManagedMuscleNode, params_files
 
             node = ManagedMuscleNode(params_files(argv))
         else:

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from .core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError
-from .record_root import default_root
+from muscle_ros.core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError
+from muscle_ros.bag.record_root import default_root
 
 # name: (default, read_only, description). read_only ones are fixed at start-up.
 NODE_PARAMETERS = {

@@ -32,14 +32,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .calibration import ceinms, trials
-from .calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
-from .calibration.problem import Problem, Spec, default_specs, fit_statistics
-from .calibration.storage import StorageError
-from .core import ParameterError
-from .distributed import TaskEngine, TaskError
-from .recording import params_yaml
-from .replay import ReplayError, read_parameters
+from muscle_ros.calibration import ceinms, trials
+from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
+from muscle_ros.calibration.problem import Problem, Spec, default_specs, fit_statistics
+from muscle_ros.calibration.storage import StorageError
+from muscle_ros.core import ParameterError
+from muscle_ros.distributed import TaskEngine, TaskError
+from muscle_ros.bag.recording import params_yaml
+from muscle_ros.tools.replay import ReplayError, read_parameters
 
 PROG = "muscle_calibrate"
 CEINMS_DELAY = 0.1  # [s] CEINMS-RT's EMD in its LowerLimbModel Calibration.xml
@@ -110,7 +110,7 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/calibrate.py.")
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
     p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial and windows [s]")
     p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole)")

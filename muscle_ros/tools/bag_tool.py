@@ -18,8 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from .bag.reader import BagError, BagReader, BagWarning
-from .bag.recover import inspect, recover
+from muscle_ros.bag.reader import BagError, BagReader, BagWarning
+from muscle_ros.bag.recover import inspect, recover
 
 PROG = "muscle_bag"
 METADATA_NAME = "muscle_ros"  # recording.METADATA_NAME (that module needs rclpy; this tool does not)

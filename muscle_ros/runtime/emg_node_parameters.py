@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import math
 
-from .core.params import ParameterError
-from .emg.params import SETTINGS, EmgConfig, emg_config
-from .emg_input import INPUT_TYPES
+from muscle_ros.core.params import ParameterError
+from muscle_ros.emg.params import SETTINGS, EmgConfig, emg_config
+from muscle_ros.bag.emg_messages import INPUT_TYPES
 
 # name: (default, description)
 NODE_SETTINGS = {

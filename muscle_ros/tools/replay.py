@@ -38,14 +38,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from . import cdr
-from .bag.reader import BagError, BagReader, BagWarning
-from .bag.writer import BagWriter
-from .core import ParameterError, validate_muscle
-from .core.params import ALL_NAMES
-from .engine import Engine
-from .node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_map, muscle_parameter
-from .recording import (CONTROL_ROLE, GEOMETRY_ROLES, INPUT_ROLES, JOINT_STATE, METADATA_NAME, OUTPUT_ROLES, decode_control,
+from muscle_ros.bag import cdr
+from muscle_ros.bag.reader import BagError, BagReader, BagWarning
+from muscle_ros.bag.writer import BagWriter
+from muscle_ros.core import ParameterError, validate_muscle
+from muscle_ros.core.params import ALL_NAMES
+from muscle_ros.runtime.engine import Engine
+from muscle_ros.runtime.node_parameters import NODE_PARAMETERS, apply_changes, check_node_value, coerce_muscle_value, joint_map, muscle_parameter
+from muscle_ros.bag.recording import (CONTROL_ROLE, GEOMETRY_ROLES, INPUT_ROLES, JOINT_STATE, METADATA_NAME, OUTPUT_ROLES, decode_control,
                         encode_outputs, geometry_arrays, geometry_outputs, output_arrays, parameter_snapshot, recording_metadata, stamp_ns, topic_types)
 
 PROG = "muscle_replay"
@@ -452,7 +452,7 @@ def live(reader, topics: dict, rate_hz: float, speed: float, ros_args: list) -> 
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/replay.py) for details.")
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/tools/replay.py) for details.")
     p.add_argument("input", type=Path, help="rosbag2 MCAP bag directory or .mcap file")
     p.add_argument("--params-file", type=Path, help="ROS params YAML (first node entry); wins over the recording's parameters")
     p.add_argument("--output", type=Path, help="output bag (default: INPUT without .mcap, plus _replay; with --verify: none); "

@@ -21,14 +21,14 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
-from . import cdr
-from .core.params import ParameterError
-from .emg.engine import EmgEngine
-from .emg.params import CHANNEL_KEYS, MUSCLE_KEYS
-from .emg_input import INPUT_TYPES, TYPE_NAMES, feed
-from .emg_node_parameters import CHAIN_SETTINGS, NODE_SETTINGS, settings_and_config, snapshot
-from .node import INPUT_QOS, OUTPUT_QOS
-from .recording import CONTROL_ROLE, NodeRecorder
+from muscle_ros.bag import cdr
+from muscle_ros.core.params import ParameterError
+from muscle_ros.emg.engine import EmgEngine
+from muscle_ros.emg.params import CHANNEL_KEYS, MUSCLE_KEYS
+from muscle_ros.bag.emg_messages import INPUT_TYPES, TYPE_NAMES, feed
+from muscle_ros.runtime.emg_node_parameters import CHAIN_SETTINGS, NODE_SETTINGS, settings_and_config, snapshot
+from muscle_ros.nodes.muscle_node import INPUT_QOS, OUTPUT_QOS
+from muscle_ros.bag.recording import CONTROL_ROLE, NodeRecorder
 
 NODE_NAME = "emg_node"
 EMG_ROLE, EXCITATION_ROLE = "emg", "excitation"

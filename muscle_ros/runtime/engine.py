@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import input_rules
-from .core import MuscleBank, ParameterError
-from .core.bank import MAX_SPEED, BankOutputs
-from .input_rules import NEVER
+from muscle_ros.runtime import input_rules
+from muscle_ros.core import MuscleBank, ParameterError
+from muscle_ros.core.bank import MAX_SPEED, BankOutputs
+from muscle_ros.runtime.input_rules import NEVER
 
 MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
 
@@ -86,7 +86,7 @@ class Engine:
         "offset": {coordinate: value}})."""
         joints = None
         if settings.get("geometry.file"):
-            from .joint_space import JointInputs, load_geometry
+            from muscle_ros.runtime.joint_space import JointInputs, load_geometry
 
             joints = JointInputs(load_geometry(settings["geometry.file"], list(muscles)), **(joint_map or {}),
                                  velocity_filter_time_constant=settings["velocity_filter_time_constant"])

@@ -19,7 +19,7 @@ import yaml
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from .core import MuscleBank
+from muscle_ros.core import MuscleBank
 
 
 def shipped_config(name: str) -> Path:
@@ -32,7 +32,7 @@ def shipped_config(name: str) -> Path:
             return path
     except Exception:  # noqa: BLE001 - no ament index: use the source tree
         pass
-    return Path(__file__).resolve().parent.parent / "config" / name
+    return Path(__file__).resolve().parents[2] / "config" / name
 
 
 def load_muscles(params_file: Path) -> dict:
@@ -70,7 +70,7 @@ def main(argv=None):
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     muscles = load_muscles(args.params_file)
     source = InputSource(muscles)
-    node_cmd = [sys.executable, "-m", "muscle_ros.node", "--ros-args", "--params-file", str(args.params_file)]
+    node_cmd = [sys.executable, "-m", "muscle_ros.nodes.muscle_node", "--ros-args", "--params-file", str(args.params_file)]
     print(f"starting: {' '.join(node_cmd)}", flush=True)
     proc = subprocess.Popen(node_cmd, env=os.environ.copy())
     rclpy.init()

@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .core import ParameterError, validate_muscle
-from .distributed import TaskEngine, TaskError
-from .replay import Parameters, ReplayError, open_source, read_parameters, replay_offline
+from muscle_ros.core import ParameterError, validate_muscle
+from muscle_ros.distributed import TaskEngine, TaskError
+from muscle_ros.tools.replay import Parameters, ReplayError, open_source, read_parameters, replay_offline
 
 PROG = "muscle_batch"
 SCALAR_COLUMNS = ("bag", "variant", "status", "error", "verify", "verify_detail", "ticks", "mode", "bag_seconds",
@@ -183,7 +183,7 @@ def run_batch(bags, variants, engine: TaskEngine, verify: bool = False, toleranc
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/batch.py).")
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See the module docstring (muscle_ros/tools/batch.py).")
     p.add_argument("bags", nargs="+", type=Path, help="rosbag2 MCAP bag directories or .mcap files")
     p.add_argument("--verify", action="store_true", help="compare the recorded outputs (variant `recorded` only)")
     p.add_argument("--tolerance", type=float, default=1e-9, help="--verify relative tolerance (default 1e-9)")

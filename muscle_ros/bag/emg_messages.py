@@ -18,7 +18,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32MultiArray, Float64MultiArray
 
-from . import cdr
+from muscle_ros.bag import cdr
 
 INPUT_TYPES = {"float32_multiarray": Float32MultiArray, "float64_multiarray": Float64MultiArray, "joint_state": JointState}
 TYPE_NAMES = {"float32_multiarray": "std_msgs/msg/Float32MultiArray", "float64_multiarray": "std_msgs/msg/Float64MultiArray",

@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .core.params import ParameterError
+from muscle_ros.core.params import ParameterError
 
 ENVIRONMENT = "MUSCLE_ROS_RECORD_ROOT"
 

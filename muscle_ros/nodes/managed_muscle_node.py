@@ -23,8 +23,8 @@ from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from .core import ParameterError
-from .node import OUTPUT_QOS, MuscleNodeBehaviour
+from muscle_ros.core import ParameterError
+from muscle_ros.nodes.muscle_node import OUTPUT_QOS, MuscleNodeBehaviour
 
 
 class _RclLoader(yaml.SafeLoader):

@@ -16,9 +16,9 @@ import math
 
 import numpy as np
 
-from .core import ParameterError
-from .engine import MISMATCHED_LENGTHS, NEVER, NON_FINITE
-from .geometry import Geometry, GeometryError
+from muscle_ros.core import ParameterError
+from muscle_ros.runtime.engine import MISMATCHED_LENGTHS, NEVER, NON_FINITE
+from muscle_ros.geometry import Geometry, GeometryError
 
 # Rejection and clamping reasons, counted in Engine.counts beside the engine's own.
 UNKNOWN_COORDINATE = "unknown_coordinate_name"

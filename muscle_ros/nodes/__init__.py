@@ -1,0 +1,1 @@
+"""ROS 2 nodes: thin layers over the runtime engines."""
