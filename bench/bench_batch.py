@@ -36,7 +36,7 @@ sys.path[:0] = [str(HERE), str(HERE.parent)]
 
 from bench_core import cpu_model  # noqa: E402
 from bench_replay import make_bag  # noqa: E402
-from muscle_ros import batch  # noqa: E402
+from muscle_ros.tools import batch  # noqa: E402
 from muscle_ros.distributed import TaskEngine  # noqa: E402
 
 GOAL = 1.7  # 2 workers over 1, for 100 bags

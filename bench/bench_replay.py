@@ -41,7 +41,8 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent)]
 
 from bench_core import random_muscles  # noqa: E402  (after the path set-up)
-from muscle_ros import cdr, replay  # noqa: E402
+from muscle_ros.bag import cdr  # noqa: E402
+from muscle_ros.tools import replay  # noqa: E402
 from muscle_ros.bag.reader import BagReader  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
 from muscle_ros.runtime.engine import Engine  # noqa: E402

@@ -15,7 +15,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(REPO), str(REPO / "test")]
 
-from muscle_ros import plots  # noqa: E402
+from muscle_ros.tools import plots  # noqa: E402
 from muscle_ros.core.bank import MuscleBank  # noqa: E402
 from test_walking_trial import DATA, read_inputs  # noqa: E402
 

@@ -21,7 +21,7 @@ sys.path[:0] = [str(REPO), str(REPO / "test")]
 
 from test_walking_joint_space import DATA, outputs, params_file  # noqa: E402
 
-from muscle_ros import replay  # noqa: E402
+from muscle_ros.tools import replay  # noqa: E402
 
 
 def main(argv=None) -> int:

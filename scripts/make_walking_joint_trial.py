@@ -36,7 +36,7 @@ sys.path.insert(0, str(REPO / "scripts"))
 
 from make_walking_trial import BAG_NAME, RATE, T0, T1, read_sto  # noqa: E402
 
-from muscle_ros import cdr  # noqa: E402
+from muscle_ros.bag import cdr  # noqa: E402
 from muscle_ros.bag.reader import BagReader  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
 from muscle_ros.geometry import Geometry  # noqa: E402

@@ -49,11 +49,13 @@ from scipy.interpolate import CubicHermiteSpline
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from muscle_ros import cdr, opensim_reference  # noqa: E402
+from muscle_ros.bag import cdr  # noqa: E402
+
+from muscle_ros import opensim_reference  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
 import yaml  # noqa: E402
 
-from muscle_ros import osim_import  # noqa: E402
+from muscle_ros.tools import osim_import  # noqa: E402
 
 RATE = 1000.0  # [Hz]
 T0, T1 = 0.030, 2.494  # [s] span of the CMC results

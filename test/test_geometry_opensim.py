@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("opensim")
 
-from muscle_ros import fit_geometry  # noqa: E402
+from muscle_ros.tools import fit_geometry  # noqa: E402
 from muscle_ros.geometry import Geometry  # noqa: E402
 from muscle_ros.geometry.opensim_fit import GOALS, FitError, Poser, fit, sha256  # noqa: E402
 from muscle_ros.opensim_reference import _opensim  # noqa: E402

@@ -7,7 +7,9 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from muscle_ros import cdr, plots  # noqa: E402
+from muscle_ros.bag import cdr  # noqa: E402
+
+from muscle_ros.tools import plots  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
 
 WALKING_PARAMS = Path(__file__).parent / "data" / "walking" / "gait10dof18musc_thelen.yaml"
