@@ -7,22 +7,17 @@ emg_replay shares.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 from pathlib import Path
 
-import numpy as np
 import rclpy
-import rclpy.experimental
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 
+from muscle_ros.nodes.spin import EXECUTORS, spin
 from muscle_ros.bag import cdr
-from muscle_ros.core.params import ParameterError
 from muscle_ros.emg.engine import EmgEngine
 from muscle_ros.emg.params import CHANNEL_KEYS, MUSCLE_KEYS
 from muscle_ros.bag.emg_messages import INPUT_TYPES, TYPE_NAMES, feed
@@ -206,28 +201,9 @@ def main(argv=None):
     """Console entry point: emg_node [--executor events|single] --ros-args ..."""
     argv = sys.argv if argv is None else argv
     parser = argparse.ArgumentParser(prog="emg_node", description=__doc__.splitlines()[0])
-    parser.add_argument("--executor", choices=("events", "single"), default="events")
+    parser.add_argument("--executor", choices=EXECUTORS, default="events")
     args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
-    stop = []
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = EmgNode()
-        executor = rclpy.experimental.EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop:
-            executor.spin_once(timeout_sec=0.1)
-    except ParameterError as e:
-        print(f"emg_node: invalid parameters: {e}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin("emg_node", argv, EmgNode, args.executor)
 
 
 if __name__ == "__main__":

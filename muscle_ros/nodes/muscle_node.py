@@ -7,23 +7,20 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import signal
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import rclpy
-import rclpy.experimental
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
+from muscle_ros.nodes.spin import EXECUTORS, spin
 from muscle_ros.bag import cdr
 from muscle_ros.core import ParameterError
 from muscle_ros.core.bank import DRIVE_CLAMPED, FORCE_HELD, SOLVER_FAILED
@@ -474,36 +471,19 @@ def main(argv=None):
     SIGINT and SIGTERM stop the node cleanly (a recording is closed properly)."""
     argv = sys.argv if argv is None else argv
     parser = argparse.ArgumentParser(prog="muscle_node", description=__doc__.splitlines()[0])
-    parser.add_argument("--executor", choices=("events", "single"), default="events",
+    parser.add_argument("--executor", choices=EXECUTORS, default="events",
                         help="rclpy.experimental.EventsExecutor (default, less CPU) or SingleThreadedExecutor")
     parser.add_argument("--managed", action="store_true",
                         help="a lifecycle (managed) node: starts unconfigured, configured and activated through ~/change_state")
     args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
-    stop = []
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
+    def make_node():
         if args.managed:
             from muscle_ros.nodes.managed_muscle_node import ManagedMuscleNode, params_files
 
-            node = ManagedMuscleNode(params_files(argv))
-        else:
-            node = MuscleNode()
-        executor = rclpy.experimental.EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop:  # spin_once, not spin(): EventsExecutor.spin() never returns to Python
-            executor.spin_once(timeout_sec=0.1)
-    except ParameterError as e:
-        print(f"muscle_node: invalid parameters: {e}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+            return ManagedMuscleNode(params_files(argv))
+        return MuscleNode()
+
+    return spin("muscle_node", argv, make_node, args.executor)
 
 
 if __name__ == "__main__":

@@ -41,6 +41,35 @@ class Tick:
     joint_torque: np.ndarray | None = None  # with a geometry: tau per coordinate [N m or N] (joint_space.py)
 
 
+
+def name_layout(names, index: dict, cache: dict, counts, unknown_key: str, duplicate_key: str):
+    """(indices of the known names, their positions in the message) for a message's name list:
+    unknown names and repeats (the first kept) are counted under unknown_key and duplicate_key.
+    Layouts are cached by name list (at most 64: a stream sends the same few)."""
+    key = tuple(names)
+    cached = cache.get(key)
+    if cached is None:
+        seen, idx, pos, unknown, dup = set(), [], [], 0, 0
+        for j, name in enumerate(key):
+            i = index.get(name)
+            if i is None:
+                unknown += 1
+            elif i in seen:
+                dup += 1
+            else:
+                seen.add(i)
+                idx.append(i)
+                pos.append(j)
+        cached = (np.array(idx, np.intp), np.array(pos, np.intp), unknown, dup)
+        if len(cache) < 64:
+            cache[key] = cached
+    idx, pos, unknown, dup = cached
+    if unknown:
+        counts[unknown_key] += unknown
+    if dup:
+        counts[duplicate_key] += dup
+    return idx, pos
+
 class Engine:
     """Holds inputs, applies the input rules and steps the bank at each tick.
 
@@ -99,30 +128,8 @@ class Engine:
 
     # ---- inputs ---------------------------------------------------------------------------
     def _layout(self, names):
-        """(indices of known names, their positions in the message) for a message's name list."""
-        key = tuple(names)
-        cached = self._layouts.get(key)
-        if cached is None:
-            seen, idx, pos, unknown, dup = set(), [], [], 0, 0
-            for j, name in enumerate(key):
-                i = self.index.get(name)
-                if i is None:
-                    unknown += 1
-                elif i in seen:
-                    dup += 1
-                else:
-                    seen.add(i)
-                    idx.append(i)
-                    pos.append(j)
-            cached = (np.array(idx, np.intp), np.array(pos, np.intp), unknown, dup)
-            if len(self._layouts) < 64:
-                self._layouts[key] = cached
-        idx, pos, unknown, dup = cached
-        if unknown:
-            self.counts[UNKNOWN_NAME] += unknown
-        if dup:
-            self.counts[DUPLICATE_NAME] += dup
-        return idx, pos
+        """(indices of known muscle names, their positions in the message) for a message's names."""
+        return name_layout(names, self.index, self._layouts, self.counts, UNKNOWN_NAME, DUPLICATE_NAME)
 
     def on_drive(self, names, values, now_ns: int) -> None:
         """An excitation (or activation) message: values[i] in [0, 1] for muscle names[i]."""

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from muscle_ros.core import ParameterError
-from muscle_ros.runtime.engine import MISMATCHED_LENGTHS, NEVER, NON_FINITE
+from muscle_ros.runtime.engine import MISMATCHED_LENGTHS, NEVER, NON_FINITE, name_layout
 from muscle_ros.geometry import Geometry, GeometryError
 
 # Rejection and clamping reasons, counted in Engine.counts beside the engine's own.
@@ -89,29 +89,7 @@ class JointInputs:
         return self.geometry.coordinate_names
 
     def _layout(self, names, counts):
-        key = tuple(names)
-        cached = self._layouts.get(key)
-        if cached is None:
-            seen, idx, pos, unknown, dup = set(), [], [], 0, 0
-            for k, name in enumerate(key):
-                j = self.index.get(name)
-                if j is None:
-                    unknown += 1
-                elif j in seen:
-                    dup += 1
-                else:
-                    seen.add(j)
-                    idx.append(j)
-                    pos.append(k)
-            cached = (np.array(idx, np.intp), np.array(pos, np.intp), unknown, dup)
-            if len(self._layouts) < 64:
-                self._layouts[key] = cached
-        idx, pos, unknown, dup = cached
-        if unknown:
-            counts[UNKNOWN_COORDINATE] += unknown
-        if dup:
-            counts[DUPLICATE_COORDINATE] += dup
-        return idx, pos
+        return name_layout(names, self.index, self._layouts, counts, UNKNOWN_COORDINATE, DUPLICATE_COORDINATE)
 
     def on_joint_states(self, names, positions, velocities, stamp_ns: int, now_ns: int, counts) -> None:
         """A joint_states message: position [rad or m] and velocity [rad/s or m/s] by coordinate
