@@ -73,7 +73,8 @@ def main(argv=None) -> int:
     bag = work / "bag"
     params = work / "params.yaml"
     params.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": {
-        "rate_hz": 1000.0, "diagnostics_period": 1.0, "record.path": str(bag), "muscle_names": names, "muscles": ms}}}))
+        "rate_hz": 1000.0, "diagnostics_period": 1.0, "record.root": str(work), "record.path": str(bag), "muscle_names": names,
+        "muscles": ms}}}))
     domain, _lock = claim_domain()  # held until the script exits
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     node_cmd = ["timeout", "-k", "5", str(int(duration) + 120), sys.executable, "-m", "muscle_ros.nodes.muscle_node",
