@@ -79,11 +79,18 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
     for s in (emg, inverse):
         if s.time.size != time.size or not np.allclose(s.time, time, atol=dt * 1e-3):
             raise StorageError(f"{s.path}: its frames differ from ik.sto's ({s.time.size} vs {time.size} rows)")
-    e = np.clip(np.array([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in muscles]), 0.0, 1.0)
-    torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
-    lmt = lowpass(geometry["lmt"], dt)  # the kinematics filtered as the kinetics are
-    return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
-                 lowpass(geometry["moment_arms"], dt), torque)
+    e = np.array([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in muscles])
+    torque = np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1)
+    return build_trial(directory.name, dt, time, e, geometry["lmt"], geometry["moment_arms"], torque, c1, c2)
+
+
+def build_trial(name, dt, time, envelope, lmt, moment_arms, torque, c1: float = -0.5, c2: float = -0.5) -> Trial:
+    """A Trial from raw samples at one rate (any source: .sto files, bags): envelope muscles x frames
+    in [0, 1] (clipped), lmt frames x muscles [m], moment_arms frames x muscles x dofs [m], torque
+    frames x dofs [N m]; filtered as the module docstring says."""
+    lmt = lowpass(lmt, dt)  # the kinematics filtered as the kinetics are
+    return Trial(name, dt, time, activation.neural_filter(np.clip(envelope, 0.0, 1.0), c1, c2), lmt, np.gradient(lmt, dt, axis=0),
+                 lowpass(moment_arms, dt), lowpass(torque, dt))
 
 
 def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:

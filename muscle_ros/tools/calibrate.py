@@ -2,6 +2,7 @@
 
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
                      [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
+                     [--reference-topic /TOPIC]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
                      [--compare-subject subjectCalibrated.xml] [--workers N | --scheduler tcp://HOST:8786]
                      --output CALIBRATED.yaml
@@ -9,6 +10,9 @@
 Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
 `geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
 frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py).
+A trial (or --validate) may instead be a bag muscle_node recorded in joint space and excitation
+mode (calibration/bag_trial.py): its excitations, its poses and L^MT, its geometry's moment arms,
+and as reference the recorded joint_states' effort or --reference-topic's.
 The calibrated values, the objective and the optimisers are described in calibration/problem.py
 and calibration/optimise.py; every generation is evaluated as tasks on the TaskEngine.
 
@@ -32,7 +36,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from muscle_ros.calibration import ceinms, trials
+from muscle_ros.calibration import bag_trial, ceinms, trials
 from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
 from muscle_ros.calibration.problem import Problem, Spec, default_specs, fit_statistics
 from muscle_ros.calibration.storage import StorageError
@@ -62,6 +66,13 @@ def parse_trial(text: str):
         if not sep or windows[-1][1] <= windows[-1][0]:
             raise CalibrationError(f"--trial {text!r}: window {span!r} must be START-END with END > START")
     return Path(path), windows or [(None, None)]
+
+
+def load_trial(path, muscles, channels, args) -> trials.Trial:
+    """A trial directory of .sto files, or a muscle_node recording (bag_trial.py)."""
+    if bag_trial.is_bag(path):
+        return bag_trial.load_bag_trial(path, muscles, args.dofs, args.reference_topic, getattr(args, "geometry", None))
+    return trials.load_trial(path, muscles, channels, args.dofs, args.model)
 
 
 def subject_problem(path, problem: Problem) -> tuple[Problem, np.ndarray]:
@@ -112,8 +123,9 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
-    p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial and windows [s]")
-    p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole)")
+    p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial (directory or bag) and windows [s]")
+    p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole; directory or bag)")
+    p.add_argument("--reference-topic", help="bag trials: the JointState topic whose effort is the reference torque (default: joint_states)")
     p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
     p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
     p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
@@ -139,11 +151,11 @@ def run(args) -> dict:
     loaded, windows, spans = {}, [], []
     for text in args.trial:
         path, wins = parse_trial(text)
-        loaded[path] = trials.load_trial(path, muscles, channels, args.dofs, args.model)
+        loaded[path] = load_trial(path, muscles, channels, args)
         for a, b in wins:
             windows.append(trials.window(loaded[path], a, b))
             spans.append({"trial": str(path), "start_s": windows[-1].start, "end_s": windows[-1].end})
-    validation = [trials.window(trials.load_trial(p, muscles, channels, args.dofs, args.model)) for p in args.validate]
+    validation = [trials.window(load_trial(p, muscles, channels, args)) for p in args.validate]
     with TaskEngine(scheduler=args.scheduler, workers=args.workers, progress=False) as engine:
         evaluator = PopulationEvaluator(engine, problem, windows, chunks=max(1, engine.worker_count() // len(windows)))
         result = optimise(evaluator, args.optimiser, args.generations, args.popsize, args.seed)

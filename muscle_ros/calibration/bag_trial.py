@@ -1,0 +1,226 @@
+"""Calibration trials from bags recorded by muscle_node in joint space, in excitation mode.
+
+Such a recording (bag/recording.py) holds the node's inputs (`joint_states`, `excitation`), its
+outputs at every tick (`tendon_force`, `joint_torque`, and `musculotendon_geometry` with
+publish_details) and its parameters (the `muscle_ros` metadata record). At each tick, i.e. each
+recorded tendon_force message, this module takes what the node had then:
+
+- q: the pose the node evaluated its geometry at (joint_torque's position: clamped to the fit
+  range, in the driver's convention), in the model's convention q = sign q_driver + offset
+  (geometry.joints.<coordinate>.sign/offset);
+- L^MT: the node's own (musculotendon_geometry's position), else the geometry at q;
+- moment arms: the geometry file evaluated at q (the node does not publish them): the file the
+  node ran with (its geometry.file) or the one given. It is checked against the bag: r^T F^T of the
+  recorded tendon forces must give the recorded joint torques (relative error <= TORQUE_CHECK),
+  so another geometry than the node's is refused;
+- the envelope e of each muscle: the latest excitation the node had received (messages in the
+  recording's global sequence order, which is the order the node handled them; the channel map is
+  the identity: one excitation per muscle);
+- the reference torque of each DoF: the effort of the latest joint_states the node had received,
+  or of another JointState topic of the bag (`reference_topic`, e.g. an inverse-dynamics node's
+  output or a torque sensor; its latest message by log time at or before the tick), in the
+  driver's convention like the pose (tau_model = sign tau_driver).
+
+The trial starts at the first tick at which every calibrated muscle's excitation and every DoF's
+reference torque had been received; the ticks are resampled (linearly) to one rate, the node's
+rate_hz at the start of the recording, unless they already are at that rate. Then
+trials.build_trial filters them exactly as a .sto trial (the same Trial, windows and objective).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..bag.cdr import decode_joint_state
+from ..bag.reader import BagError, BagReader
+from ..geometry import Geometry, GeometryError
+from .storage import StorageError
+from .trials import Trial, build_trial
+
+RECORDING_METADATA = "muscle_ros"  # bag/recording.py METADATA_NAME (imported there with rclpy)
+TORQUE_CHECK = 1e-6  # max |recorded tau - sign r^T F^T| / max(max |recorded tau|, 1 N m)
+
+
+def is_bag(path) -> bool:
+    """A bare .mcap file or a rosbag2 directory (metadata.yaml or .mcap files in it)."""
+    path = Path(path)
+    if path.is_file():
+        return path.suffix == ".mcap"
+    return path.is_dir() and ((path / "metadata.yaml").exists() or any(path.glob("*.mcap")))
+
+
+def _recording(reader: BagReader, where: str) -> tuple[dict, dict]:
+    """({role: topic}, nested ros__parameters) of a muscle_node recording."""
+    record = next((r.data for r in reader.metadata_records() if r.name == RECORDING_METADATA), None)
+    if record is None:
+        raise StorageError(f"{where}: not a muscle_node recording (no {RECORDING_METADATA!r} metadata record)")
+    try:
+        doc = yaml.safe_load(record["parameters"])
+        return json.loads(record["topics"]), next(iter(doc.values()))["ros__parameters"]
+    except (KeyError, TypeError, ValueError, StopIteration, yaml.YAMLError) as e:
+        raise StorageError(f"{where}: unreadable {RECORDING_METADATA!r} metadata record ({type(e).__name__}: {e})") from e
+
+
+def _geometry(path, recorded: str, muscles, where: str) -> Geometry:
+    if path is None:
+        path = Path(recorded)
+        if not path.is_absolute() and not path.exists():
+            path = Path(where).parent / path
+    try:
+        return Geometry.load(path, muscles=list(muscles))
+    except GeometryError as e:
+        raise StorageError(f"{where}: the node's geometry (moment arms): {e}; give the geometry file the node ran with") from e
+
+
+def load_bag_trial(path, muscles, dofs, reference_topic: str | None = None, geometry=None,
+                   c1: float = -0.5, c2: float = -0.5) -> Trial:
+    """The Trial of a joint-space, excitation-mode muscle_node recording (see the module docstring).
+    StorageError with the reason for any other bag."""
+    where = str(path)
+    try:
+        with BagReader(path) as reader:
+            return _load(reader, where, list(muscles), list(dofs), reference_topic, geometry, c1, c2)
+    except BagError as e:
+        raise StorageError(str(e)) from e
+
+
+def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) -> Trial:
+    topics, params = _recording(reader, where)
+    mode = params.get("input_mode", "excitation")
+    if mode != "excitation" or "excitation" not in topics:
+        raise StorageError(f"{where}: the node ran in input_mode {mode!r}: its inputs are activations, not the excitations "
+                           "(EMG envelopes) a calibration fits the activation dynamics from; record it in excitation mode")
+    geometry_file = (params.get("geometry") or {}).get("file", "")
+    if not geometry_file or "joint_torque" not in topics:
+        raise StorageError(f"{where}: the node did not run in joint space (geometry.file is empty): the bag has no joint "
+                           "angles or joint torques to calibrate against")
+    in_bag = reader.topics
+    force_topic, torque_topic = topics["tendon_force"], topics["joint_torque"]
+    geometry_topic = topics.get("musculotendon_geometry")
+    reference = topics["joint_states"] if not reference_topic else "/" + reference_topic.lstrip("/")
+    if reference not in in_bag:
+        listed = ", ".join(f"{t.name} ({t.type})" for t in in_bag.values())
+        raise StorageError(f"{where}: no reference torque topic {reference} in the bag; it holds: {listed}")
+    if in_bag[reference].type != "sensor_msgs/msg/JointState":
+        raise StorageError(f"{where}: the reference torque topic {reference} is {in_bag[reference].type}, not sensor_msgs/msg/JointState")
+    node_muscles = list(params.get("muscle_names") or [])
+    missing = [m for m in muscles if m not in node_muscles]
+    if missing:
+        raise StorageError(f"{where}: the node had no muscles {', '.join(missing)} (it had {', '.join(node_muscles)})")
+    geometry = _geometry(geometry_path, geometry_file, node_muscles, where)
+    coords = geometry.coordinate_names
+    absent = [d for d in dofs if d not in coords]
+    if absent:
+        raise StorageError(f"{where}: the node's geometry has no coordinates {', '.join(absent)} (it has {', '.join(coords)})")
+    joints = (params.get("geometry") or {}).get("joints") or {}
+    sign = np.array([float(joints.get(c, {}).get("sign", 1.0)) for c in coords])
+    offset = np.array([float(joints.get(c, {}).get("offset", 0.0)) for c in coords])
+    dof_index = [coords.index(d) for d in dofs]
+    muscle_index = [node_muscles.index(m) for m in muscles]
+
+    e = np.full(len(muscles), np.nan)
+    effort = np.full(len(dofs), np.nan)
+    excitation_index = {m: i for i, m in enumerate(muscles)}
+    ticks, envelopes, references, forces, poses, torques, lengths = [], [], [], [], [], [], []
+    other = []  # (log time, effort by DoF) of a reference topic the node did not subscribe to
+    wanted = {topics["excitation"], force_topic, torque_topic, reference, *([geometry_topic] if geometry_topic in in_bag else [])}
+    for message in reader.messages(topics=wanted, order="sequence"):
+        msg = decode_joint_state(message.data)
+        if message.topic == reference:
+            values = _efforts(msg, dofs, reference, where)
+            if reference == topics["joint_states"]:
+                effort = np.where(np.isnan(values), effort, values)
+            else:
+                other.append((message.log_time_ns, values))
+        if message.topic == topics["excitation"]:
+            for name, value in zip(msg.names, msg.position):
+                i = excitation_index.get(name)
+                if i is not None and np.isfinite(value):
+                    e[i] = value
+        elif message.topic == force_topic:
+            ticks.append(message.log_time_ns)
+            envelopes.append(e.copy())
+            references.append(effort.copy())
+            forces.append(_ordered(msg.effort, msg.names, node_muscles, force_topic, where))
+        elif message.topic == torque_topic:
+            poses.append(_ordered(msg.position, msg.names, coords, torque_topic, where))
+            torques.append(_ordered(msg.effort, msg.names, coords, torque_topic, where))
+        elif message.topic == geometry_topic:
+            lengths.append(_ordered(msg.position, msg.names, node_muscles, geometry_topic, where))
+    if not ticks or len(poses) != len(ticks) or (lengths and len(lengths) != len(ticks)):
+        raise StorageError(f"{where}: {len(ticks)} ticks (tendon_force), {len(poses)} joint_torque and {len(lengths)} "
+                           "musculotendon_geometry messages: not one of each per tick")
+    ticks = np.array(ticks, np.int64)
+    if other:
+        times = np.array([t for t, _ in other], np.int64)
+        held = np.searchsorted(times, ticks, side="right") - 1
+        values = np.array([v for _, v in other])
+        references = np.where(held[:, None] >= 0, values[np.maximum(held, 0)], np.nan)
+    references = np.array(references)
+    envelopes = np.array(envelopes)
+    for label, names, data in (("excitation", muscles, envelopes), (f"reference torque ({reference} effort)", dofs, references)):
+        never = [n for n, seen in zip(names, np.isfinite(data).any(axis=0)) if not seen]
+        if never:
+            raise StorageError(f"{where}: no {label} for {', '.join(never)} in the bag"
+                               + ("; give --reference-topic NAME, a JointState topic with the ID torques in effort" if "torque" in label else ""))
+    complete = np.flatnonzero(np.isfinite(envelopes).all(axis=1) & np.isfinite(references).all(axis=1))
+    if complete.size == 0:
+        raise StorageError(f"{where}: no tick at which every excitation and reference torque had been received")
+    ready = complete[0]
+    q = sign * np.array(poses) + offset  # model convention
+    arms = np.empty((q.shape[0], len(node_muscles), len(coords)))
+    lmt_geometry = np.empty((q.shape[0], len(node_muscles)))
+    for k, pose in enumerate(q):
+        geometry.evaluate_into(pose, lmt_geometry[k], arms[k])
+    expected = sign * np.einsum("km,kmc->kc", np.array(forces), arms)
+    recorded = np.array(torques)
+    error = float(np.max(np.abs(recorded - expected)) / max(float(np.max(np.abs(recorded))), 1.0))
+    if not error <= TORQUE_CHECK:
+        raise StorageError(f"{where}: the geometry file does not reproduce the node's recorded joint torques (relative error "
+                           f"{error:.3g} > {TORQUE_CHECK:g}): it is not the geometry the node ran with; give that file")
+    lmt = np.array(lengths) if lengths else lmt_geometry
+    rate = float(params.get("rate_hz", 0.0))
+    if not rate > 0:
+        raise StorageError(f"{where}: the recorded parameters have no rate_hz")
+    dt = 1.0 / rate
+    keep = slice(ready, None)
+    t = (ticks[keep] - ticks[ready]) * 1e-9
+    torque = sign[dof_index] * references[keep]
+    columns = [envelopes[keep], lmt[keep][:, muscle_index], arms[keep][:, muscle_index][:, :, dof_index], torque]
+    grid = np.arange(int(np.floor(t[-1] / dt + 1e-6)) + 1) * dt
+    if grid.size < 2:
+        raise StorageError(f"{where}: {t.size} usable ticks, too few for a trial")
+    if grid.size != t.size or not np.allclose(t, grid, rtol=0.0, atol=1e-6 * dt):
+        columns = [_resample(grid, t, c) for c in columns]
+    e_out, lmt_out, arms_out, torque_out = columns
+    return build_trial(Path(where).name.removesuffix(".mcap"), dt, grid, e_out.T, lmt_out, arms_out, torque_out, c1, c2)
+
+
+def _ordered(values, names, wanted, topic, where) -> np.ndarray:
+    """values (one per name) in the order of `wanted` (every name of wanted must be there)."""
+    index = {n: i for i, n in enumerate(names)}
+    try:
+        return np.asarray(values, float)[[index[n] for n in wanted]]
+    except (KeyError, IndexError):
+        raise StorageError(f"{where}: a {topic} message has names {names} and {len(values)} values, "
+                           f"not one for each of {wanted}") from None
+
+
+def _efforts(msg, dofs, topic, where) -> np.ndarray:
+    """effort by DoF name of a reference message (NaN for the DoFs it does not carry)."""
+    if len(msg.effort) != len(msg.names):
+        if len(msg.effort) == 0:
+            return np.full(len(dofs), np.nan)
+        raise StorageError(f"{where}: a {topic} message has {len(msg.names)} names and {len(msg.effort)} efforts")
+    index = {n: i for i, n in enumerate(msg.names)}
+    return np.array([msg.effort[index[d]] if d in index else np.nan for d in dofs], float)
+
+
+def _resample(grid, t, values) -> np.ndarray:
+    """values (frames x ...) at times t, linearly interpolated at grid [s]."""
+    flat = values.reshape(values.shape[0], -1)
+    out = np.column_stack([np.interp(grid, t, flat[:, j]) for j in range(flat.shape[1])])
+    return out.reshape((grid.size, *values.shape[1:]))

@@ -1,0 +1,133 @@
+"""Bags recorded by muscle_node as calibration trials (calibration/bag_trial.py, muscle_calibrate
+--trial BAG): the first seconds of walk36 recorded by the node's engine in joint space
+(walk36_bag.py) give the same Trial, window torques and objective as the same data read from .sto
+files, and every bag a calibration cannot use is refused with its reason.
+
+Tolerance of the comparisons, 1e-9 relative: both paths get the same float64 numbers (q, the ID
+torques and the excitations go through CDR unchanged; the node's L^MT and the trial directory's are
+the same spline evaluated at the same q), except the sample period: the .sto path takes the median
+step of the file's text times (0.009999999999999787 s), the bag path the node's 1/rate_hz (0.01 s),
+which moves the 6 Hz Butterworth coefficients and dL^MT/dt by ~1e-14 relative. Any real error (a
+frame shifted by one tick, a sign, another muscle's column) is above 1e-3."""
+import numpy as np
+import pytest
+import yaml
+
+import walk36_bag
+from muscle_ros.calibration import bag_trial, ceinms, trials
+from muscle_ros.calibration.problem import Problem, default_specs
+from muscle_ros.calibration.storage import StorageError
+from muscle_ros.tools import calibrate
+from muscle_ros.tools.replay import read_parameters
+
+GOLDEN = walk36_bag.DATA.parent / "golden"
+MUSCLES, DOFS = walk36_bag.MUSCLES, walk36_bag.DOFS
+RTOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def tmp(tmp_path_factory):
+    return tmp_path_factory.mktemp("bag_trial")
+
+
+@pytest.fixture(scope="module")
+def walk(tmp):
+    return walk36_bag.record(tmp, "walk")
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return Problem(read_parameters(walk36_bag.PARAMS).muscles, MUSCLES, DOFS, ceinms.STRENGTH_GROUPS,
+                   default_specs(MUSCLES, ceinms.STRENGTH_GROUPS))
+
+
+def sto_trial(directory):
+    return trials.load_trial(directory, MUSCLES, ceinms.muscle_channels(MUSCLES), DOFS)
+
+
+def test_bag_trial_equals_the_sto_trial(walk, problem):
+    bag, sto = bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS), sto_trial(walk["directory"])
+    assert bag.time.size == sto.time.size == 800 and bag.dt == 0.01
+    np.testing.assert_allclose(bag.time, sto.time, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(bag.excitation, sto.excitation)  # the envelopes pass unchanged
+    for name in ("lmt", "vmt", "moment_arms", "torque"):
+        np.testing.assert_allclose(getattr(bag, name), getattr(sto, name), rtol=RTOL, atol=RTOL * np.abs(getattr(sto, name)).max())
+    rng = np.random.default_rng(4)
+    population = np.vstack([problem.initial, problem.lower + rng.uniform(size=(3, len(problem.specs))) * (problem.upper - problem.lower)])
+    for start, end in ((2.0, 3.5), (5.0, 6.0)):
+        wb, ws = trials.window(bag, start, end), trials.window(sto, start, end)
+        tb, ts = problem.simulate(population, wb)["torque"], problem.simulate(population, ws)["torque"]
+        np.testing.assert_allclose(tb, ts, rtol=RTOL, atol=RTOL * np.abs(ts).max())
+        jb, js = problem.window_objective(population, wb), problem.window_objective(population, ws)
+        np.testing.assert_allclose(jb, js, rtol=RTOL)
+        assert np.abs(ts).max() > 10 and np.ptp(js[:, 0]) > 0  # real torques [N m], candidates that differ
+
+
+def test_muscle_calibrate_from_a_bag_equals_from_the_sto_directory(walk, tmp, capsys):
+    objectives = {}
+    for label, trial in (("bag", walk["recording"]), ("sto", walk["directory"])):
+        out = tmp / f"calibrated_{label}.yaml"
+        status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", f"{trial}@2-3.5", "--validate", str(trial),
+                                 "--generations", "1", "--popsize", "4", "--workers", "0", "--output", str(out)])
+        assert status == 0, capsys.readouterr().err
+        provenance = yaml.safe_load((tmp / f"calibrated_{label}.provenance.yaml").read_text())
+        objectives[label] = provenance["objective"]
+        assert provenance["windows"] == [{"trial": str(trial), "start_s": 2.0, "end_s": 3.5}]
+        assert f"| validation | {trial.name} | 0-8 s | calibrated |" in (tmp / f"calibrated_{label}.report.md").read_text()
+    assert objectives["bag"] == pytest.approx(objectives["sto"], rel=RTOL) and objectives["sto"] > 0
+
+
+def test_a_bag_of_a_node_in_activation_mode_is_refused(tmp, capsys):
+    recorded = walk36_bag.record(tmp, "activation", seconds=0.5, input_mode="activation")
+    with pytest.raises(StorageError, match="the node ran in input_mode 'activation': its inputs are activations"):
+        bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS)
+    status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", str(recorded["recording"]), "--workers", "0",
+                             "--output", str(tmp / "c.yaml")])
+    assert status == 2 and "input_mode 'activation'" in capsys.readouterr().err
+    with pytest.raises(StorageError, match="input_mode 'activation'"):  # a golden bag of the live node
+        bag_trial.load_bag_trial(GOLDEN / "rigid_activation", ["m1a"], DOFS)
+
+
+def test_a_bag_not_in_joint_space_or_not_a_recording_is_refused(walk, tmp):
+    with pytest.raises(StorageError, match="did not run in joint space"):
+        bag_trial.load_bag_trial(GOLDEN / "elastic_excitation", ["m3a"], DOFS)
+    inputs = walk36_bag.input_bag(tmp / "inputs_only", walk["directory"])
+    with pytest.raises(StorageError, match="not a muscle_node recording"):
+        bag_trial.load_bag_trial(inputs, MUSCLES, DOFS)
+    assert bag_trial.is_bag(inputs) and bag_trial.is_bag(walk["recording"]) and not bag_trial.is_bag(walk["directory"])
+
+
+def test_a_bag_without_reference_torques_is_refused_and_another_topic_can_be_the_reference(tmp, capsys):
+    recorded = walk36_bag.record(tmp, "no_effort", seconds=1.0, effort=False)
+    with pytest.raises(StorageError, match=r"no reference torque \(/joint_states effort\) for ankle_angle_r, knee_angle_r in the bag; "
+                                           "give --reference-topic NAME"):
+        bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS)
+    with pytest.raises(StorageError, match="no reference torque topic /inverse_dynamics in the bag"):
+        bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS, reference_topic="inverse_dynamics")
+    both = walk36_bag.with_reference_topic(recorded["recording"], tmp / "with_id", "/inverse_dynamics", recorded["directory"])
+    trial = bag_trial.load_bag_trial(both, MUSCLES, DOFS, reference_topic="inverse_dynamics")
+    # each ID message comes 5 ms after its frame: at tick k the latest is frame k-1's, and the trial
+    # starts at the first tick that had one (tick 1)
+    _, tau = walk36_bag.id_torques(recorded["directory"])
+    assert trial.time.size == tau.shape[0] - 1
+    np.testing.assert_allclose(trial.torque, trials.lowpass(tau[:-1], 0.01), rtol=RTOL, atol=1e-9)
+    status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", str(both), "--reference-topic", "/inverse_dynamics",
+                             "--generations", "1", "--popsize", "2", "--workers", "0", "--output", str(tmp / "by_id.yaml")])
+    assert status == 0
+    status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", str(both), "--workers", "0", "--output", str(tmp / "c.yaml")])
+    assert status == 2 and "give --reference-topic NAME" in capsys.readouterr().err
+
+
+def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(walk, tmp):
+    with pytest.raises(StorageError, match=r"the node's geometry has no coordinates hip_flexion_r \(it has ankle_angle_r, knee_angle_r\)"):
+        bag_trial.load_bag_trial(walk["recording"], MUSCLES, ["hip_flexion_r", "knee_angle_r"])
+    with pytest.raises(StorageError, match="the node had no muscles glmax1_r"):
+        bag_trial.load_bag_trial(walk["recording"], [*MUSCLES, "glmax1_r"], DOFS)
+    with pytest.raises(StorageError, match="not a muscle_ros geometry file.*give the geometry file the node ran with"):
+        bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS, geometry=tmp / "moved.npz")
+    other = tmp / "other_geometry.npz"  # the node's geometry with every L^MT (and so every moment arm) 1 % longer
+    with np.load(walk["geometry"]) as f:
+        arrays = {k: f[k] for k in f}
+    np.savez(other, **{**arrays, "coefs": arrays["coefs"] * 1.01})
+    with pytest.raises(StorageError, match="does not reproduce the node's recorded joint torques"):
+        bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS, geometry=other)
