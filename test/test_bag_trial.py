@@ -48,6 +48,8 @@ def sto_trial(directory):
 def test_bag_trial_equals_the_sto_trial(walk, problem):
     bag, sto = bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS), sto_trial(walk["directory"])
     assert bag.time.size == sto.time.size == 800 and bag.dt == 0.01
+    (mcap,) = walk["recording"].glob("*.mcap")  # the bag's bare .mcap file reads the same
+    assert bag_trial.is_bag(mcap) and np.array_equal(bag_trial.load_bag_trial(mcap, MUSCLES, DOFS).torque, bag.torque)
     np.testing.assert_allclose(bag.time, sto.time, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(bag.excitation, sto.excitation)  # the envelopes pass unchanged
     for name in ("lmt", "vmt", "moment_arms", "torque"):

@@ -4,6 +4,7 @@ import csv
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
@@ -96,3 +97,44 @@ def test_local_cluster_rows_equal_in_process_rows(bags, tmp_path):
     strip = [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
     assert strip == [{k: v for k, v in r.items() if k not in TIMING} for r in reference]
     assert [r["status"] for r in rows] == ["ok"] * len(copies) + ["failed"]
+
+
+@pytest.fixture(scope="module")
+def joint_space_bag(tmp_path_factory):
+    """2 s of walk36 recorded by the node's engine in joint space (walk36_bag.py)."""
+    import walk36_bag
+
+    return walk36_bag.record(tmp_path_factory.mktemp("joint_space"), "walk36_joint_space", seconds=2.0)["recording"]
+
+
+def recorded_torques(bag):
+    """(coordinates, ticks x coordinates) of a recording's joint_torque messages, decoded here."""
+    from muscle_ros.bag.cdr import decode_joint_state
+
+    with BagReader(bag) as reader:
+        msgs = [decode_joint_state(m.data) for m in reader.messages(topics=["/joint_torque"])]
+    return msgs[0].names, np.array([m.effort for m in msgs])
+
+
+def test_joint_space_rows_carry_torques_and_other_rows_empty_columns(joint_space_bag, tmp_path):
+    bags = [joint_space_bag, GOLDEN / "rigid_activation"]
+    assert batch.main([*map(str, bags), "--verify", "--workers", "0", "--output", str(tmp_path / "out")]) == 0
+    rows = read_csv(tmp_path / "out.csv")
+    table = pq.read_table(tmp_path / "out.parquet").to_pylist()
+    names, tau = recorded_torques(joint_space_bag)
+    assert names == ["ankle_angle_r", "knee_angle_r"] and tau.shape == (200, 2) and np.abs(tau).max() > 10
+    joint, muscle = rows
+    assert joint["verify"] == "OK" and float(joint["max_torque_difference_Nm"]) == 0.0 == table[0]["max_torque_difference_Nm"]
+    for j, c in enumerate(names):  # the recorded torques' own peak |tau| and mean, in CSV (%.17g) and Parquet
+        peak, mean = f"{c}_peak_abs_torque_Nm", f"{c}_mean_torque_Nm"
+        assert float(joint[peak]) == table[0][peak] == pytest.approx(np.abs(tau[:, j]).max(), rel=1e-12)
+        assert float(joint[mean]) == table[0][mean] == pytest.approx(tau[:, j].mean(), rel=1e-12)
+        assert muscle[peak] == muscle[mean] == "" and table[1][peak] is None and table[1][mean] is None
+    assert muscle["status"] == "ok" and muscle["verify"] == "OK" and muscle["max_torque_difference_Nm"] == ""
+    assert table[1]["max_torque_difference_Nm"] is None
+
+
+def test_torque_difference_of_replays_that_do_not_pair_up():
+    a = [np.array([1.0, -2.0]), np.array([0.5, 0.0])]
+    assert batch.max_torque_difference(a, [np.array([1.0, -2.5]), np.array([0.5, 0.25])]) == 0.5
+    assert batch.max_torque_difference(a, a[:1]) == float("inf")

@@ -17,10 +17,14 @@ variant:
 
 One row per bag and variant goes to PREFIX.csv and PREFIX.parquet (default PREFIX `muscle_batch`):
 bag, variant, status (ok / failed), error (the reason of a failed row), verify (OK / FAILED /
-empty), verify_detail, ticks, mode, bag_seconds, replay_seconds (wall), replay_cpu_seconds, muscles, peak_force_N and
-mean_force_N (over muscles and ticks), then per muscle (lists in Parquet, `;`-joined in CSV):
-muscle_names, peak_forces_N, mean_forces_N. A bag that cannot be read, a parameter that is
-invalid, or any other error in one replay is a failed row with its reason, never a failed batch.
+empty), verify_detail, max_torque_difference_Nm (joint space, --verify: the largest |replayed -
+recorded| joint torque), ticks, mode, bag_seconds, replay_seconds (wall), replay_cpu_seconds,
+muscles, peak_force_N and mean_force_N (over muscles and ticks); for a node in joint space, per
+coordinate C of its geometry C_peak_abs_torque_Nm and C_mean_torque_Nm (over the ticks; _N for a
+translational coordinate); then per muscle (lists in Parquet, `;`-joined in CSV):
+muscle_names, peak_forces_N, mean_forces_N. Columns a row has no value for (no joint space, another
+bag's coordinates, a failed row) are empty (null in Parquet). A bag that cannot be read, a parameter
+that is invalid, or any other error in one replay is a failed row with its reason, never a failed batch.
 
 Exit status: 0 every row ok (and verified), 1 some row failed or differed, 2 a usage error.
 The tasks run on muscle_ros.distributed.TaskEngine: an embedded LocalCluster of --workers
@@ -39,12 +43,13 @@ from pathlib import Path
 
 import numpy as np
 
+from muscle_ros.bag.cdr import decode_joint_state
 from muscle_ros.core import ParameterError, validate_muscle
 from muscle_ros.distributed import TaskEngine, TaskError
 from muscle_ros.tools.replay import Parameters, ReplayError, open_source, read_parameters, replay_offline
 
 PROG = "muscle_batch"
-SCALAR_COLUMNS = ("bag", "variant", "status", "error", "verify", "verify_detail", "ticks", "mode", "bag_seconds",
+SCALAR_COLUMNS = ("bag", "variant", "status", "error", "verify", "verify_detail", "max_torque_difference_Nm", "ticks", "mode", "bag_seconds",
                   "replay_seconds", "replay_cpu_seconds", "muscles", "peak_force_N", "mean_force_N")
 LIST_COLUMNS = ("muscle_names", "peak_forces_N", "mean_forces_N")
 
@@ -104,10 +109,12 @@ def apply_overrides(params: Parameters, overrides) -> Parameters:
 
 
 class ForceStats:
-    """Peak and mean tendon force per muscle over the ticks (an on_tick observer)."""
+    """Peak and mean tendon force per muscle, and in joint space peak |tau| and mean tau per
+    coordinate, over the ticks (an on_tick observer); keep_torques: every tick's tau as well."""
 
-    def __init__(self):
-        self.peak = self.total = None
+    def __init__(self, keep_torques: bool = False):
+        self.peak = self.total = self.torque_peak = self.torque_total = None
+        self.torques = [] if keep_torques else None
         self.ticks = 0
 
     def __call__(self, now_ns, arrays) -> None:
@@ -115,6 +122,25 @@ class ForceStats:
         self.peak = force.copy() if self.peak is None else np.maximum(self.peak, force)
         self.total = force.copy() if self.total is None else self.total + force
         self.ticks += 1
+        if "joint_torque" in arrays:
+            tau = np.array(arrays["joint_torque"][2], float)
+            self.torque_peak = np.abs(tau) if self.torque_peak is None else np.maximum(self.torque_peak, np.abs(tau))
+            self.torque_total = tau.copy() if self.torque_total is None else self.torque_total + tau
+            if self.torques is not None:
+                self.torques.append(tau)
+
+
+def torque_columns(coordinates: dict) -> list:
+    """[(peak |tau| column, mean tau column)] per coordinate {name: unit}: N m about a rotation, N along a translation."""
+    return [(f"{c}_peak_abs_torque_{'N' if unit == 'm' else 'Nm'}", f"{c}_mean_torque_{'N' if unit == 'm' else 'Nm'}")
+            for c, unit in coordinates.items()]
+
+
+def max_torque_difference(recorded: list, replayed: list) -> float:
+    """The largest |replayed - recorded| joint torque over the ticks (inf when they do not pair up)."""
+    if len(recorded) != len(replayed) or any(a.shape != b.shape for a, b in zip(recorded, replayed)):
+        return float("inf")
+    return max((float(np.max(np.abs(a - b), initial=0.0)) for a, b in zip(recorded, replayed)), default=0.0)
 
 
 def empty_row(bag, variant: str) -> dict:
@@ -135,9 +161,14 @@ def replay_job(job, variants, verify: bool, tolerance: float, rate):
                 if source.params is None:
                     raise ReplayError(f"{bag}: not a muscle_node recording: --sweep needs --params-file")
                 source.params = apply_overrides(source.params, variant.overrides)
-            stats = ForceStats()
+            verifying = verify and variant.recorded
+            stats = ForceStats(keep_torques=verifying)
             result = replay_offline(source, given_params=not variant.recorded, rate=rate, write=False,
-                                    verify=verify and variant.recorded, tolerance=tolerance, on_tick=stats, progress=False)
+                                    verify=verifying, tolerance=tolerance, on_tick=stats, progress=False)
+            if verifying and result.coordinates:
+                topic = source.recorded_topics.get("joint_torque", "/joint_torque")
+                recorded = [decode_joint_state(m.data).effort for m in source.reader.messages(topics=[topic], order="sequence")]
+                row["max_torque_difference_Nm"] = max_torque_difference(recorded, stats.torques)
         finally:
             source.reader.close()
     except Exception as e:  # noqa: BLE001  a corrupt bag (or anything else) is this row's failure, not the batch's
@@ -149,15 +180,24 @@ def replay_job(job, variants, verify: bool, tolerance: float, rate):
         mean = stats.total / stats.ticks
         row.update(peak_force_N=float(stats.peak.max()), mean_force_N=float(mean.mean()),
                    peak_forces_N=stats.peak.tolist(), mean_forces_N=mean.tolist())
+    if stats.torque_peak is not None:
+        for i, (peak, mean) in enumerate(torque_columns(result.coordinates)):
+            row[peak], row[mean] = float(stats.torque_peak[i]), float(stats.torque_total[i] / stats.ticks)
     if result.verify is not None:
         status, text = result.verify
         row.update(verify="OK" if status == 0 else "FAILED", verify_detail=text)
     return row
 
 
+def torque_column_names(rows) -> list:
+    """The per-coordinate torque columns of any row, in the order they first appear."""
+    fixed = {*SCALAR_COLUMNS, *LIST_COLUMNS}
+    return list(dict.fromkeys(k for row in rows for k in row if k not in fixed))
+
+
 def write_csv(rows, path: Path) -> None:
     with open(path, "w", newline="", encoding="utf-8") as f:
-        w = csv.DictWriter(f, fieldnames=[*SCALAR_COLUMNS, *LIST_COLUMNS])
+        w = csv.DictWriter(f, fieldnames=[*SCALAR_COLUMNS, *torque_column_names(rows), *LIST_COLUMNS])
         w.writeheader()
         for row in rows:
             w.writerow({**row, **{c: ";".join(f"{v:.17g}" if isinstance(v, float) else str(v) for v in row[c]) for c in LIST_COLUMNS}})
@@ -168,11 +208,12 @@ def write_parquet(rows, path: Path) -> None:
     import pyarrow.parquet as pq
 
     schema = pa.schema([("bag", pa.string()), ("variant", pa.string()), ("status", pa.string()), ("error", pa.string()),
-                        ("verify", pa.string()), ("verify_detail", pa.string()), ("ticks", pa.int64()), ("mode", pa.string()),
+                        ("verify", pa.string()), ("verify_detail", pa.string()), ("max_torque_difference_Nm", pa.float64()),
+                        ("ticks", pa.int64()), ("mode", pa.string()),
                         ("bag_seconds", pa.float64()), ("replay_seconds", pa.float64()), ("replay_cpu_seconds", pa.float64()),
-                        ("muscles", pa.int64()),
-                        ("peak_force_N", pa.float64()), ("mean_force_N", pa.float64()), ("muscle_names", pa.list_(pa.string())),
-                        ("peak_forces_N", pa.list_(pa.float64())), ("mean_forces_N", pa.list_(pa.float64()))])
+                        ("muscles", pa.int64()), ("peak_force_N", pa.float64()), ("mean_force_N", pa.float64()),
+                        *((name, pa.float64()) for name in torque_column_names(rows)),
+                        ("muscle_names", pa.list_(pa.string())), ("peak_forces_N", pa.list_(pa.float64())), ("mean_forces_N", pa.list_(pa.float64()))])
     pq.write_table(pa.Table.from_pylist(rows, schema=schema), path)
 
 

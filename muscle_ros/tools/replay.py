@@ -520,6 +520,7 @@ class ReplayResult:
     output: Path | None
     names: list
     verify: tuple | None
+    coordinates: dict | None = None  # joint space: {coordinate: unit, 'rad' or 'm'} in joint_torque's order
 
 
 class _Silent:
@@ -581,7 +582,8 @@ def replay_offline(source: ReplaySource, given_params: bool = False, mapping: di
     span = reader.time_span
     how = "recorded ticks" if recorded else f"fixed rate {rate or params.settings['rate_hz']:g} Hz"
     return ReplayResult(replayer.ticks, how, (span[1] - span[0]) * 1e-9 if span else 0.0, time.perf_counter() - started,
-                        output, list(replayer.engine.names), verifier.report() if verifier is not None else None)
+                        output, list(replayer.engine.names), verifier.report() if verifier is not None else None,
+                        None if replayer.engine.joints is None else {c["name"]: c["unit"] for c in replayer.engine.joints.geometry.coordinates})
 
 
 def main(argv=None) -> int:
