@@ -7,8 +7,9 @@ Tolerance of the comparisons, 1e-9 relative: both paths get the same float64 num
 torques and the excitations go through CDR unchanged; the node's L^MT and the trial directory's are
 the same spline evaluated at the same q), except the sample period: the .sto path takes the median
 step of the file's text times (0.009999999999999787 s), the bag path the node's 1/rate_hz (0.01 s),
-which moves the 6 Hz Butterworth coefficients and dL^MT/dt by ~1e-14 relative. Any real error (a
-frame shifted by one tick, a sign, another muscle's column) is above 1e-3."""
+which moves the 6 Hz Butterworth coefficients, dL^MT/dt and the bank's step by ~1e-14 relative
+(measured: window torques within 2.1e-10 N m of 147 N m, objective terms within 2.3e-11 relative).
+A real error is far above it: a window shifted by one tick moves the objective terms by 1.6e-2."""
 import numpy as np
 import pytest
 import yaml
