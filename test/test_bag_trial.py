@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 import walk36_bag
+from muscle_ros.bag.reader import BagReader
 from muscle_ros.calibration import bag_trial, ceinms, trials
 from muscle_ros.calibration.problem import Problem, default_specs
 from muscle_ros.calibration.storage import StorageError
@@ -64,6 +65,18 @@ def test_bag_trial_equals_the_sto_trial(walk, problem):
         jb, js = problem.window_objective(population, wb), problem.window_objective(population, ws)
         np.testing.assert_allclose(jb, js, rtol=RTOL)
         assert np.abs(ts).max() > 10 and np.ptp(js[:, 0]) > 0  # real torques [N m], candidates that differ
+
+
+def test_ticks_faster_than_the_rate_and_no_recorded_lengths(tmp):
+    """Ticks at 200 Hz of a node whose rate_hz is 100 (resampled to it), publish_details off (L^MT
+    from the geometry at the poses): the same trial as the .sto files."""
+    recorded = walk36_bag.record(tmp, "fast", seconds=2.0, rate=200.0, details=False)
+    with BagReader(recorded["recording"]) as reader:
+        assert reader.topics["/tendon_force"].message_count == 399 and reader.topics["/musculotendon_geometry"].message_count == 0
+    bag, sto = bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS), sto_trial(recorded["directory"])
+    assert bag.time.size == sto.time.size == 200
+    for name in ("excitation", "lmt", "moment_arms", "torque"):  # interpolated at the ticks that hold each frame
+        np.testing.assert_allclose(getattr(bag, name), getattr(sto, name), rtol=RTOL, atol=RTOL * np.abs(getattr(sto, name)).max())
 
 
 def test_muscle_calibrate_from_a_bag_equals_from_the_sto_directory(walk, tmp, capsys):

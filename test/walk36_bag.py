@@ -115,16 +115,18 @@ def with_reference_topic(recording: Path, target: Path, topic: str, directory: P
     return target
 
 
-def params_file(target: Path, geometry_path: Path, input_mode: str = "excitation") -> Path:
+def params_file(target: Path, geometry_path: Path, input_mode: str = "excitation", details: bool = True) -> Path:
     doc = yaml.safe_load(PARAMS.read_text())
     entry = next(iter(doc.values()))["ros__parameters"]
-    entry.update({"input_mode": input_mode, "rate_hz": 100.0, "publish_details": True, "geometry": {"file": str(geometry_path)}})
+    entry.update({"input_mode": input_mode, "rate_hz": 100.0, "publish_details": details, "geometry": {"file": str(geometry_path)}})
     target.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": entry}}, sort_keys=False))
     return target
 
 
-def record(tmp: Path, name: str, seconds: float = SECONDS, effort: bool = True, input_mode: str = "excitation") -> dict:
-    """{geometry, directory, recording} under tmp (see the module docstring)."""
+def record(tmp: Path, name: str, seconds: float = SECONDS, effort: bool = True, input_mode: str = "excitation",
+           rate: float = 100.0, details: bool = True) -> dict:
+    """{geometry, directory, recording} under tmp (see the module docstring); rate: of the ticks
+    [Hz] (the recorded rate_hz stays 100); details: publish_details (musculotendon_geometry)."""
     geometry_path = tmp / "walk36_geometry.npz"
     geometry = Geometry.load(geometry_path) if geometry_path.exists() else fit_geometry(geometry_path)
     rows = int(round(seconds * 100))
@@ -132,9 +134,9 @@ def record(tmp: Path, name: str, seconds: float = SECONDS, effort: bool = True, 
     if not directory.exists():
         trial_directory(directory, geometry, rows)
     inputs = input_bag(tmp / f"{name}_inputs", directory, effort=effort, drive=input_mode)
-    params = params_file(tmp / f"{name}.yaml", geometry_path, input_mode)
+    params = params_file(tmp / f"{name}.yaml", geometry_path, input_mode, details)
     recording = tmp / name
-    status = replay.main([str(inputs), "--params-file", str(params), "--rate", "100", "--output", str(recording)])
+    status = replay.main([str(inputs), "--params-file", str(params), "--rate", f"{rate:g}", "--output", str(recording)])
     assert status == 0
     shutil.rmtree(inputs)
     return {"geometry": geometry_path, "directory": directory, "recording": recording, "params": params}

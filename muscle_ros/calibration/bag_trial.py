@@ -29,6 +29,7 @@ trials.build_trial filters them exactly as a .sto trial (the same Trial, windows
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -87,7 +88,21 @@ def load_bag_trial(path, muscles, dofs, reference_topic: str | None = None, geom
         raise StorageError(str(e)) from e
 
 
-def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) -> Trial:
+@dataclass
+class _Node:
+    """What a recording says about its node: topics by role, muscles, geometry and its convention."""
+
+    topics: dict
+    params: dict
+    muscles: list
+    geometry: Geometry
+    sign: np.ndarray  # per coordinate of the geometry
+    offset: np.ndarray
+    reference: str  # the reference torque topic
+
+
+def _node(reader, where, muscles, dofs, reference_topic, geometry_path) -> _Node:
+    """The recording's node, refused (StorageError) unless it can give this calibration a trial."""
     topics, params = _recording(reader, where)
     mode = params.get("input_mode", "excitation")
     if mode != "excitation" or "excitation" not in topics:
@@ -98,8 +113,6 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
         raise StorageError(f"{where}: the node did not run in joint space (geometry.file is empty): the bag has no joint "
                            "angles or joint torques to calibrate against")
     in_bag = reader.topics
-    force_topic, torque_topic = topics["tendon_force"], topics["joint_torque"]
-    geometry_topic = topics.get("musculotendon_geometry")
     reference = topics["joint_states"] if not reference_topic else "/" + reference_topic.lstrip("/")
     if reference not in in_bag:
         listed = ", ".join(f"{t.name} ({t.type})" for t in in_bag.values())
@@ -115,23 +128,30 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
     absent = [d for d in dofs if d not in coords]
     if absent:
         raise StorageError(f"{where}: the node's geometry has no coordinates {', '.join(absent)} (it has {', '.join(coords)})")
+    if not float(params.get("rate_hz", 0.0)) > 0:
+        raise StorageError(f"{where}: the recorded parameters have no rate_hz")
     joints = (params.get("geometry") or {}).get("joints") or {}
     sign = np.array([float(joints.get(c, {}).get("sign", 1.0)) for c in coords])
     offset = np.array([float(joints.get(c, {}).get("offset", 0.0)) for c in coords])
-    dof_index = [coords.index(d) for d in dofs]
-    muscle_index = [node_muscles.index(m) for m in muscles]
+    return _Node(topics, params, node_muscles, geometry, sign, offset, reference)
 
-    e = np.full(len(muscles), np.nan)
-    effort = np.full(len(dofs), np.nan)
+
+def _ticks(reader, node: _Node, muscles, dofs, where) -> dict:
+    """Per tick (a tendon_force message) of the node: time [ns], e, reference torque (NaN until
+    received), F^T, the pose and tau of its joint_torque message and the L^MT of its
+    musculotendon_geometry message (None if not recorded): the next ones in the sequence, as the
+    node publishes them in this order. A tick whose joint_torque was not recorded is left out."""
+    topics, coords = node.topics, node.geometry.coordinate_names
+    force_topic, torque_topic, geometry_topic = topics["tendon_force"], topics["joint_torque"], topics.get("musculotendon_geometry")
+    e, effort = np.full(len(muscles), np.nan), np.full(len(dofs), np.nan)
     excitation_index = {m: i for i, m in enumerate(muscles)}
-    ticks, envelopes, references, forces, poses, torques, lengths = [], [], [], [], [], [], []
-    other = []  # (log time, effort by DoF) of a reference topic the node did not subscribe to
-    wanted = {topics["excitation"], force_topic, torque_topic, reference, *([geometry_topic] if geometry_topic in in_bag else [])}
+    ticks, other = [], []  # other: (log time, effort by DoF) of a reference topic the node did not subscribe to
+    wanted = {topics["excitation"], force_topic, torque_topic, node.reference, *([geometry_topic] if geometry_topic else [])}
     for message in reader.messages(topics=wanted, order="sequence"):
         msg = decode_joint_state(message.data)
-        if message.topic == reference:
-            values = _efforts(msg, dofs, reference, where)
-            if reference == topics["joint_states"]:
+        if message.topic == node.reference:
+            values = _efforts(msg, dofs, node.reference, where)
+            if node.reference == topics["joint_states"]:
                 effort = np.where(np.isnan(values), effort, values)
             else:
                 other.append((message.log_time_ns, values))
@@ -141,27 +161,32 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
                 if i is not None and np.isfinite(value):
                     e[i] = value
         elif message.topic == force_topic:
-            ticks.append(message.log_time_ns)
-            envelopes.append(e.copy())
-            references.append(effort.copy())
-            forces.append(_ordered(msg.effort, msg.names, node_muscles, force_topic, where))
-        elif message.topic == torque_topic:
-            poses.append(_ordered(msg.position, msg.names, coords, torque_topic, where))
-            torques.append(_ordered(msg.effort, msg.names, coords, torque_topic, where))
-        elif message.topic == geometry_topic:
-            lengths.append(_ordered(msg.position, msg.names, node_muscles, geometry_topic, where))
-    if not ticks or len(poses) != len(ticks) or (lengths and len(lengths) != len(ticks)):
-        raise StorageError(f"{where}: {len(ticks)} ticks (tendon_force), {len(poses)} joint_torque and {len(lengths)} "
-                           "musculotendon_geometry messages: not one of each per tick")
-    ticks = np.array(ticks, np.int64)
+            ticks.append([message.log_time_ns, e.copy(), effort.copy(), _ordered(msg.effort, msg.names, node.muscles, force_topic, where),
+                          None, None, None])
+        elif message.topic == torque_topic and ticks and ticks[-1][4] is None:
+            ticks[-1][4] = _ordered(msg.position, msg.names, coords, torque_topic, where)
+            ticks[-1][5] = _ordered(msg.effort, msg.names, coords, torque_topic, where)
+        elif message.topic == geometry_topic and ticks and ticks[-1][6] is None:
+            ticks[-1][6] = _ordered(msg.position, msg.names, node.muscles, geometry_topic, where)
+    ticks = [t for t in ticks if t[4] is not None]
+    if not ticks:
+        raise StorageError(f"{where}: no tick with its tendon_force and joint_torque messages in the bag")
+    columns = dict(zip(("time", "e", "reference", "force", "pose", "tau", "lmt"), zip(*ticks)))
+    out = {k: np.array(v) for k, v in columns.items() if k != "lmt"}
+    out["lmt"] = columns["lmt"]
     if other:
         times = np.array([t for t, _ in other], np.int64)
-        held = np.searchsorted(times, ticks, side="right") - 1
+        held = np.searchsorted(times, out["time"], side="right") - 1
         values = np.array([v for _, v in other])
-        references = np.where(held[:, None] >= 0, values[np.maximum(held, 0)], np.nan)
-    references = np.array(references)
-    envelopes = np.array(envelopes)
-    for label, names, data in (("excitation", muscles, envelopes), (f"reference torque ({reference} effort)", dofs, references)):
+        out["reference"] = np.where(held[:, None] >= 0, values[np.maximum(held, 0)], np.nan)
+    return out
+
+
+def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) -> Trial:
+    node = _node(reader, where, muscles, dofs, reference_topic, geometry_path)
+    ticks = _ticks(reader, node, muscles, dofs, where)
+    envelopes, references = ticks["e"], ticks["reference"]
+    for label, names, data in (("excitation", muscles, envelopes), (f"reference torque ({node.reference} effort)", dofs, references)):
         never = [n for n, seen in zip(names, np.isfinite(data).any(axis=0)) if not seen]
         if never:
             raise StorageError(f"{where}: no {label} for {', '.join(never)} in the bag"
@@ -170,33 +195,31 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
     if complete.size == 0:
         raise StorageError(f"{where}: no tick at which every excitation and reference torque had been received")
     ready = complete[0]
-    q = sign * np.array(poses) + offset  # model convention
-    arms = np.empty((q.shape[0], len(node_muscles), len(coords)))
-    lmt_geometry = np.empty((q.shape[0], len(node_muscles)))
+    # moment arms (and L^MT where not recorded) of the node's geometry at the poses it used, checked on its torques
+    q = node.sign * ticks["pose"] + node.offset  # model convention
+    arms = np.empty((q.shape[0], len(node.muscles), q.shape[1]))
+    lmt_geometry = np.empty((q.shape[0], len(node.muscles)))
     for k, pose in enumerate(q):
-        geometry.evaluate_into(pose, lmt_geometry[k], arms[k])
-    expected = sign * np.einsum("km,kmc->kc", np.array(forces), arms)
-    recorded = np.array(torques)
-    error = float(np.max(np.abs(recorded - expected)) / max(float(np.max(np.abs(recorded))), 1.0))
+        node.geometry.evaluate_into(pose, lmt_geometry[k], arms[k])
+    recorded = ticks["tau"]
+    error = float(np.max(np.abs(recorded - node.sign * np.einsum("km,kmc->kc", ticks["force"], arms))) / max(float(np.max(np.abs(recorded))), 1.0))
     if not error <= TORQUE_CHECK:
         raise StorageError(f"{where}: the geometry file does not reproduce the node's recorded joint torques (relative error "
                            f"{error:.3g} > {TORQUE_CHECK:g}): it is not the geometry the node ran with; give that file")
-    lmt = np.array(lengths) if lengths else lmt_geometry
-    rate = float(params.get("rate_hz", 0.0))
-    if not rate > 0:
-        raise StorageError(f"{where}: the recorded parameters have no rate_hz")
-    dt = 1.0 / rate
-    keep = slice(ready, None)
-    t = (ticks[keep] - ticks[ready]) * 1e-9
-    torque = sign[dof_index] * references[keep]
-    columns = [envelopes[keep], lmt[keep][:, muscle_index], arms[keep][:, muscle_index][:, :, dof_index], torque]
+    lmt = np.array([geometric if own is None else own for own, geometric in zip(ticks["lmt"], lmt_geometry)])
+    # from the first complete tick, the calibrated muscles and DoFs, at one rate
+    coords, dt = node.geometry.coordinate_names, 1.0 / float(node.params["rate_hz"])
+    dof_index, muscle_index = [coords.index(d) for d in dofs], [node.muscles.index(m) for m in muscles]
+    t = (ticks["time"][ready:] - ticks["time"][ready]) * 1e-9
+    columns = [envelopes[ready:], lmt[ready:, muscle_index], arms[ready:][:, muscle_index][:, :, dof_index],
+               node.sign[dof_index] * references[ready:]]
     grid = np.arange(int(np.floor(t[-1] / dt + 1e-6)) + 1) * dt
     if grid.size < 2:
         raise StorageError(f"{where}: {t.size} usable ticks, too few for a trial")
     if grid.size != t.size or not np.allclose(t, grid, rtol=0.0, atol=1e-6 * dt):
         columns = [_resample(grid, t, c) for c in columns]
-    e_out, lmt_out, arms_out, torque_out = columns
-    return build_trial(Path(where).name.removesuffix(".mcap"), dt, grid, e_out.T, lmt_out, arms_out, torque_out, c1, c2)
+    e, lmt, moment_arms, torque = columns
+    return build_trial(Path(where).name.removesuffix(".mcap"), dt, grid, e.T, lmt, moment_arms, torque, c1, c2)
 
 
 def _ordered(values, names, wanted, topic, where) -> np.ndarray:
