@@ -82,7 +82,8 @@ def test_population_in_one_bank_equals_each_candidate_alone(problem, walk36):
 
 
 def test_torque_is_linear_in_strength_and_objective_is_ceinms(problem, walk36):
-    """Rigid tendon, activation given: F^T = F_o (a f_L f_V + f_PE) cos(alpha) is linear in F_o."""
+    """Activation given, F_o only scales the normalised dynamics (rigid: F^T = F_o (a f_L f_V + f_PE)
+    cos(alpha); elastic, the shipped 3b: the fibre-length ODE is in F / F_o), so F^T is linear in F_o."""
     w = trials.window(walk36, 30, 31)
     half = problem.initial.copy()
     for i, s in enumerate(problem.specs):
@@ -100,6 +101,33 @@ def test_torque_is_linear_in_strength_and_objective_is_ceinms(problem, walk36):
     fibre = np.mean(np.maximum(0, np.abs(sim["fiber_length"][0] / lo - 1) - 0.5) ** 2)
     slack = np.mean(np.maximum(0, (ls - sim["tendon_length"][0]) / ls) ** 2)
     assert terms[2] == pytest.approx(10 * fibre + 10 * slack, rel=1e-12) and 0 < terms[2] < 0.1
+
+
+def test_rest_level_is_the_percentile_removed_and_rescaled():
+    """clip((e - r) / (1 - r), 0, 1), r the channel's P-th percentile (trials.py), by hand here."""
+    rng = np.random.default_rng(5)
+    e = {"a": 0.06 + rng.uniform(0, 0.3, 1001), "b": rng.uniform(-0.01, 0.5, 1001)}
+    out, rest = trials.without_rest(e, 1.0)
+    r = np.sort(e["a"])[10]  # 1 % of 1000 intervals: an exact order statistic
+    assert rest["a"] == pytest.approx(r, rel=1e-12) and rest["b"] == 0.0  # an undershoot below zero is no floor
+    np.testing.assert_allclose(out["a"], np.clip((e["a"] - r) / (1 - r), 0, 1), rtol=1e-14)
+    np.testing.assert_array_equal(out["b"], np.clip(e["b"], 0, 1))
+    assert trials.without_rest(e, None) == (e, {})
+    with pytest.raises(StorageError, match="not below 1"):
+        trials.without_rest({"c": np.full(10, 2.0)}, 1.0)
+
+
+def test_walk45_soleus_rests_on_a_floor_that_the_trial_loader_removes():
+    """walk45's soleus envelope never drops below ~0.06 (walk36's: ~0.001): a floor, not a gain."""
+    raw = read_storage(WALK45 / "emgFilt.sto").column("soleus_r")
+    given = trials.load_trial(WALK45, ceinms.CEINMS_MUSCLES, ceinms.muscle_channels(), ceinms.DOFS, rest_percentile=None)
+    removed = trials.load_trial(WALK45, ceinms.CEINMS_MUSCLES, ceinms.muscle_channels(), ceinms.DOFS)
+    r = removed.rest["soleus_r"]
+    assert r == pytest.approx(np.percentile(raw, 1)) and 0.05 < r < 0.07 and given.rest == {}
+    i = ceinms.CEINMS_MUSCLES.index("soleus_r")
+    np.testing.assert_allclose(removed.excitation[i], activation.neural_filter(np.clip((raw - r) / (1 - r), 0, 1)), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(given.excitation[i], activation.neural_filter(np.clip(raw, 0, 1)), rtol=1e-12, atol=1e-15)
+    assert removed.excitation[i].min() < 0.01 < given.excitation[i].min()
 
 
 def test_geometry_cache_matches_opensim(tmp_path):
@@ -169,9 +197,27 @@ def test_muscle_calibrate_writes_a_loadable_parameter_file(tmp_path, capsys):
     strength = provenance["calibrated"]["strength.soleus"]
     assert params.muscles["soleus_r"]["max_isometric_force"] == pytest.approx(strength * base.muscles["soleus_r"]["max_isometric_force"])
     assert set(provenance["activation"]["shape_factor"]) == set(ceinms.CEINMS_MUSCLES)
+    assert provenance["emg_rest"]["percentile"] == 1.0
+    assert provenance["emg_rest"]["levels"][str(WALK45)]["soleus_r"] == pytest.approx(np.percentile(
+        read_storage(WALK45 / "emgFilt.sto").column("soleus_r"), 1))
     report = (tmp_path / "calibrated.report.md").read_text()
-    assert "| validation | walk45 | 0-59.04 s | calibrated |" in report and "CEINMS-RT subject" in report
+    assert "| validation | walk45 | 0-59.04 s | calibrated |" in report and "| CEINMS-RT subject |" in report
+    assert "| validation | walk45 | 0-59.04 s | CEINMS-RT subject, EMG as given |" in report
     assert (tmp_path / "calibrated.torques.png").stat().st_size > 10_000
+
+
+def test_ceinms_subject_runs_rigid_and_no_rest_leaves_the_envelopes_as_given(problem, tmp_path, capsys):
+    fixed, x = calibrate.subject_problem(DATA / "data" / "subjectCalibrated.xml", problem)
+    assert {p["model"] for p in fixed.base.values()} == {"2b"} and {p["model"] for p in problem.base.values()} == {"3b"}
+    out = tmp_path / "c.yaml"
+    status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@20-21", "--emg-rest", "none", "--generations", "1",
+                             "--popsize", "2", "--workers", "0", "--output", str(out)])
+    assert status == 0, capsys.readouterr().err
+    provenance = yaml.safe_load((tmp_path / "c.provenance.yaml").read_text())
+    assert provenance["emg_rest"] == {"percentile": None, "levels": {str(WALK36): {}}}
+    with pytest.raises(SystemExit):
+        calibrate.main(["--params-file", str(PARAMS), "--trial", str(WALK36), "--emg-rest", "60", "--output", str(out)])
+    assert "must lie in [0, 50)" in capsys.readouterr().err
 
 
 def test_muscle_calibrate_rejects_a_bad_window(tmp_path, capsys):

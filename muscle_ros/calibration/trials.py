@@ -6,6 +6,13 @@ column per channel), sampled together. The geometry (L^MT and moment arms of the
 DoFs at each IK frame) comes from `geometry.npz` in the trial directory (made by OpenSim,
 opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
 
+EMG rest level: each channel's envelope sits on a floor (noise, a baseline the envelope never drops
+below; walk45's soleus rests at 0.062 where walk36's rests at 0.001). With rest_percentile P, a
+channel's rest level r is its P-th percentile over the whole trial and the envelope becomes
+clip((e - r) / (1 - r), 0, 1): the rule emg_node applies with channels.<name>.rest (there in the
+EMG's units, (env - rest) / (mvc - rest); here the envelopes are already normalised, mvc = 1).
+rest_percentile None leaves the envelopes as given.
+
 The ID torques, L^MT and moment arms are low-passed alike (4th-order Butterworth, zero phase,
 ID_CUTOFF_HZ: kinematics and kinetics filtered at the same cut-off), the EMG goes
 through the neural filter once per trial (activation.neural_filter: it does not depend on the
@@ -22,6 +29,7 @@ from scipy.signal import butter, filtfilt
 from . import activation, opensim_geometry
 from .storage import StorageError, check_rate, read_storage
 
+REST_PERCENTILE = 1.0  # [%] default rest level of a channel: its 1st percentile over the trial
 ID_CUTOFF_HZ = 6.0  # [Hz] low-pass of the inverse-dynamics torques (the goals' reference)
 MAX_DELAY = 0.3  # [s] of EMG kept before a window for the electromechanical delay
 
@@ -41,6 +49,7 @@ class Trial:
     vmt: np.ndarray  # frames x muscles [m/s]
     moment_arms: np.ndarray  # frames x muscles x dofs [m]
     torque: np.ndarray  # frames x dofs [N m], ID low-passed
+    rest: dict  # {EMG channel: rest level subtracted (normalised units)}; empty: envelopes as given
 
 
 @dataclass
@@ -60,7 +69,21 @@ class Window:
     variance: np.ndarray  # dofs: variance of the ID torque over the window [N^2 m^2]
 
 
-def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5) -> Trial:
+def without_rest(envelopes: dict, percentile: float | None) -> tuple[dict, dict]:
+    """({channel: envelope with its rest level removed}, {channel: rest level}) (module docstring)."""
+    if percentile is None:
+        return envelopes, {}
+    if not 0.0 <= percentile < 50.0:
+        raise ValueError(f"rest percentile {percentile!r} must lie in [0, 50)")
+    rest = {c: max(float(np.percentile(e, percentile)), 0.0) for c, e in envelopes.items()}  # an undershoot is no floor
+    bad = [c for c, r in rest.items() if not r < 1.0]
+    if bad:
+        raise StorageError(f"EMG channels {', '.join(bad)}: rest levels {[rest[c] for c in bad]} not below 1 (normalised envelopes?)")
+    return {c: np.clip((e - rest[c]) / (1.0 - rest[c]), 0.0, 1.0) for c, e in envelopes.items()}, rest
+
+
+def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5,
+               rest_percentile: float | None = REST_PERCENTILE) -> Trial:
     """A trial directory; channels: {muscle: (EMG column, ...)}. StorageError on bad files."""
     directory = Path(directory)
     emg, inverse = read_storage(directory / "emgFilt.sto"), read_storage(directory / "id.sto")
@@ -79,11 +102,13 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
     for s in (emg, inverse):
         if s.time.size != time.size or not np.allclose(s.time, time, atol=dt * 1e-3):
             raise StorageError(f"{s.path}: its frames differ from ik.sto's ({s.time.size} vs {time.size} rows)")
-    e = np.clip(np.array([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in muscles]), 0.0, 1.0)
+    used = sorted({c for m in muscles for c in channels[m]})
+    envelopes, rest = without_rest({c: emg.column(c) for c in used}, rest_percentile)
+    e = np.clip(np.array([np.mean([envelopes[c] for c in channels[m]], axis=0) for m in muscles]), 0.0, 1.0)
     torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
     lmt = lowpass(geometry["lmt"], dt)  # the kinematics filtered as the kinetics are
     return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
-                 lowpass(geometry["moment_arms"], dt), torque)
+                 lowpass(geometry["moment_arms"], dt), torque, rest)
 
 
 def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:

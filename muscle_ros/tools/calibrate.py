@@ -3,12 +3,15 @@
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
                      [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
-                     [--compare-subject subjectCalibrated.xml] [--workers N | --scheduler tcp://HOST:8786]
+                     [--emg-rest PERCENT|none] [--compare-subject subjectCalibrated.xml]
+                     [--workers N | --scheduler tcp://HOST:8786]
                      --output CALIBRATED.yaml
 
 Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
 `geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
-frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py).
+frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py),
+after each channel's rest level (its --emg-rest percentile over the trial, default 1 %) is removed
+(trials.py).
 The calibrated values, the objective and the optimisers are described in calibration/problem.py
 and calibration/optimise.py; every generation is evaluated as tasks on the TaskEngine.
 
@@ -66,12 +69,13 @@ def parse_trial(text: str):
 
 def subject_problem(path, problem: Problem) -> tuple[Problem, np.ndarray]:
     """CEINMS-RT's calibrated subject as a fixed candidate: its F_o x strength, L_o, L_s, shape
-    factors and delay CEINMS_DELAY on the base model's other parameters."""
+    factors and delay CEINMS_DELAY on the base model's other parameters, with a rigid tendon (model
+    2b) as CEINMS-RT's LowerLimbModel runs it."""
     subject = ceinms.read_subject(path)
     base = {}
     for m in problem.muscles:
         s = subject[m]
-        base[m] = {**problem.base[m], "max_isometric_force": s["max_isometric_force"] * s["strength"],
+        base[m] = {**problem.base[m], "model": "2b", "max_isometric_force": s["max_isometric_force"] * s["strength"],
                    "optimal_fiber_length": s["optimal_fiber_length"], "tendon_slack_length": s["tendon_slack_length"],
                    "pennation_angle_at_optimal": s["pennation_angle_at_optimal"]}
     specs = [Spec("shape_factor", m, subject[m]["shape_factor"], subject[m]["shape_factor"], subject[m]["shape_factor"])
@@ -109,6 +113,18 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
     plt.close(fig)
 
 
+def rest_percentile(text: str):
+    if text.lower() == "none":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a percentile or 'none'") from None
+    if not 0.0 <= value < 50.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must lie in [0, 50)")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
@@ -120,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--generations", type=int, default=60)
     p.add_argument("--popsize", type=int, default=16)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--emg-rest", type=rest_percentile, default=trials.REST_PERCENTILE, metavar="PERCENT|none",
+                   help="remove each EMG channel's rest level, its PERCENT-th percentile over the trial (default %(default)s; none: as given)")
     p.add_argument("--compare-subject", type=Path, help="a CEINMS subject XML to report on the same trials")
     p.add_argument("--workers", type=int, help="local worker processes on 127.0.0.1 (default: CPUs; 0: in this process)")
     p.add_argument("--scheduler", help="a running Dask scheduler (tcp://HOST:8786 or a scheduler file)")
@@ -136,14 +154,24 @@ def run(args) -> dict:
     groups = {g: ms for g, ms in groups.items() if ms}
     channels = ceinms.muscle_channels(muscles)
     problem = Problem(base.muscles, muscles, args.dofs, groups, default_specs(muscles, groups))
-    loaded, windows, spans = {}, [], []
-    for text in args.trial:
-        path, wins = parse_trial(text)
-        loaded[path] = trials.load_trial(path, muscles, channels, args.dofs, args.model)
-        for a, b in wins:
-            windows.append(trials.window(loaded[path], a, b))
-            spans.append({"trial": str(path), "start_s": windows[-1].start, "end_s": windows[-1].end})
-    validation = [trials.window(trials.load_trial(p, muscles, channels, args.dofs, args.model)) for p in args.validate]
+    calibration = [parse_trial(text) for text in args.trial]
+
+    def load(rest):
+        """(calibration windows, validation windows, {trial: rest levels}) with the EMG rest rule `rest`."""
+        windows, validation, levels = [], [], {}
+        for path, wins in calibration:
+            trial = trials.load_trial(path, muscles, channels, args.dofs, args.model, rest_percentile=rest)
+            levels[str(path)] = trial.rest
+            windows += [trials.window(trial, a, b) for a, b in wins]
+        for path in args.validate:
+            trial = trials.load_trial(path, muscles, channels, args.dofs, args.model, rest_percentile=rest)
+            levels[str(path)] = trial.rest
+            validation.append(trials.window(trial))
+        return windows, validation, levels
+
+    windows, validation, rest = load(args.emg_rest)
+    paths = [str(path) for path, wins in calibration for _ in wins]
+    spans = [{"trial": p, "start_s": w.start, "end_s": w.end} for p, w in zip(paths, windows)]
     with TaskEngine(scheduler=args.scheduler, workers=args.workers, progress=False) as engine:
         evaluator = PopulationEvaluator(engine, problem, windows, chunks=max(1, engine.worker_count() // len(windows)))
         result = optimise(evaluator, args.optimiser, args.generations, args.popsize, args.seed)
@@ -151,14 +179,22 @@ def run(args) -> dict:
     candidates = {"uncalibrated": (problem, problem.initial), "calibrated": (problem, result.x)}
     if args.compare_subject:
         candidates["CEINMS-RT subject"] = subject_problem(args.compare_subject, problem)
+    # CEINMS-RT's subject also on the envelopes as given, as CEINMS-RT ran it
+    as_given = load(None) if args.compare_subject and args.emg_rest is not None else ([None] * len(windows), [None] * len(validation))
     table = []
-    for kind, group in (("calibration", windows), ("validation", validation)):
-        for w in group:
+    for kind, group, given in (("calibration", windows, as_given[0]), ("validation", validation, as_given[1])):
+        for w, g in zip(group, given):
             for label, (pr, x) in candidates.items():
-                s = statistics(pr, x, w)
-                table.append({"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
-                              "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w})
-    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers}
+                table.append(_row(kind, w, label, pr, x))
+            if g is not None:
+                table.append(_row(kind, g, "CEINMS-RT subject, EMG as given", *candidates["CEINMS-RT subject"]))
+    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers, "rest": rest}
+
+
+def _row(kind: str, w: trials.Window, label: str, problem: Problem, x: np.ndarray) -> dict:
+    s = statistics(problem, x, w)
+    return {"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
+            "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w}
 
 
 def write_outputs(args, out: dict, argv) -> None:
@@ -179,6 +215,7 @@ def write_outputs(args, out: dict, argv) -> None:
         "workers": out["workers"],
         "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
                      "cma": cma.__version__, "distributed": distributed.__version__},
+        "emg_rest": {"percentile": args.emg_rest, "levels": out["rest"]},
         "activation": {"delay_s": values["delay"], "C1": -0.5, "C2": -0.5,
                        "shape_factor": {m: float(values["shape_factor"][i]) for i, m in enumerate(problem.muscles)}},
         "calibrated": {s.name: float(v) for s, v in zip(problem.specs, result.x)},
