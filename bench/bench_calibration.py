@@ -35,7 +35,8 @@ sys.path[:0] = [str(HERE), str(ROOT)]
 from bench_core import cpu_model  # noqa: E402
 from muscle_ros.calibration import ceinms, trials  # noqa: E402
 from muscle_ros.calibration.optimise import PopulationEvaluator, optimise  # noqa: E402
-from muscle_ros.calibration.problem import Problem, default_specs, fit_statistics  # noqa: E402
+from muscle_ros.calibration.problem import Problem, fit_statistics
+from muscle_ros.calibration.setup import DEFAULT  # noqa: E402
 from muscle_ros.distributed import TaskEngine  # noqa: E402
 from muscle_ros.tools.replay import read_parameters  # noqa: E402
 
@@ -55,7 +56,7 @@ def main(argv=None) -> int:
     spans = WINDOWS[:1] if args.quick else WINDOWS
     muscles = ceinms.CEINMS_MUSCLES
     problem = Problem(read_parameters(ROOT / "config" / "ceinms_lowerlimb_r.yaml").muscles, muscles, ceinms.DOFS,
-                      ceinms.STRENGTH_GROUPS, default_specs(muscles, ceinms.STRENGTH_GROUPS))
+                      ceinms.STRENGTH_GROUPS, DEFAULT.specs(muscles))
     load = {name: trials.load_trial(DATA / name, muscles, ceinms.muscle_channels(), ceinms.DOFS) for name in ("walk36", "walk45")}
     windows = [trials.window(load["walk36"], a, b) for a, b in spans]
     validation = trials.window(load["walk45"])

@@ -11,7 +11,8 @@ from dask_harness import LocalDaskCluster
 from muscle_ros.tools import calibrate
 from muscle_ros.calibration import activation, ceinms, trials
 from muscle_ros.calibration.optimise import PopulationEvaluator, optimise
-from muscle_ros.calibration.problem import Problem, default_specs
+from muscle_ros.calibration.problem import Problem
+from muscle_ros.calibration.setup import DEFAULT, SetupError, load_setup
 from muscle_ros.calibration.storage import StorageError, read_storage
 from muscle_ros.distributed import TaskEngine
 from muscle_ros.tools.replay import load_parameters, read_parameters
@@ -26,7 +27,7 @@ PARAMS = ROOT / "config" / "ceinms_lowerlimb_r.yaml"
 def problem():
     base = read_parameters(PARAMS).muscles
     return Problem(base, ceinms.CEINMS_MUSCLES, ceinms.DOFS, ceinms.STRENGTH_GROUPS,
-                   default_specs(ceinms.CEINMS_MUSCLES, ceinms.STRENGTH_GROUPS))
+                   DEFAULT.specs(ceinms.CEINMS_MUSCLES))
 
 
 @pytest.fixture(scope="module")
@@ -218,6 +219,28 @@ def test_ceinms_subject_runs_rigid_and_no_rest_leaves_the_envelopes_as_given(pro
     with pytest.raises(SystemExit):
         calibrate.main(["--params-file", str(PARAMS), "--trial", str(WALK36), "--emg-rest", "60", "--output", str(out)])
     assert "must lie in [0, 50)" in capsys.readouterr().err
+
+
+def test_setup_file_defaults_xml_channels_and_refusals(tmp_path):
+    shipped = load_setup(ROOT / "config" / "calibration" / "ceinms_lowerlimb.yaml")
+    assert shipped == DEFAULT and len(DEFAULT.specs(ceinms.CEINMS_MUSCLES)) == 6 + 3 * 11 + 1  # 40 values as CEINMS-RT
+    xml = tmp_path / "setup.yaml"
+    xml.write_text(f"channels: {DATA / 'data' / 'subjectCalibrated.xml'}\ncalibrate: [strength, delay]\nranges: {{delay: [0.05, 0.2]}}\n")
+    setup = load_setup(xml)
+    assert setup.channels == ceinms.CHANNELS  # the subject XML's <Channels>
+    specs = setup.specs(["soleus_r", "med_gas_r", "lat_gas_r"])
+    assert [s.name for s in specs] == ["strength.soleus", "strength.gastrocnemii", "delay"] and specs[-1].lower == 0.05
+    p = Problem(read_parameters(PARAMS).muscles, ["soleus_r", "med_gas_r", "lat_gas_r"], ceinms.DOFS,
+                setup.groups(["soleus_r", "med_gas_r", "lat_gas_r"]), specs)
+    assert p.values(p.initial)["shape_factor"].tolist() == [-0.5] * 3  # not calibrated: stays at its start
+    for text, message in [("ranges: {shape_factor: [-3.5, -1]}", r"ranges.shape_factor: \[-3.5, -1\] must lie within \(-3.0, 0.0\)"),
+                          ("ranges: {strength: [2, 1]}", "lower <= upper"), ("calibrate: [strength, gain]", "gain not among"),
+                          ("strength_groups: {all: [soleus_r, med_gas_r], x: [soleus_r]}", "soleus_r in more than one group"),
+                          ("strength_groups: {tri: [soleus_r]}", "med_gas_r in no group"), ("channel: {}", "keys among")]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text + "\n")
+        with pytest.raises(SetupError, match=message):
+            load_setup(bad).specs(["soleus_r", "med_gas_r"])
 
 
 def test_muscle_calibrate_rejects_a_bad_window(tmp_path, capsys):

@@ -28,6 +28,18 @@ def muscle_channels(muscles=CEINMS_MUSCLES, channels=CHANNELS) -> dict:
     return out
 
 
+def read_channels(path) -> dict:
+    """{channel: (muscle, ...)} from the <Channels> of a CEINMS subject or setup XML."""
+    try:
+        root = ET.parse(Path(path)).getroot()
+    except (OSError, ET.ParseError) as e:
+        raise ValueError(f"{path}: {e}") from None
+    out = {c.findtext("name", "").strip(): tuple(c.findtext("muscleSequence", "").split()) for c in root.iter("Channel")}
+    if not out or not all(out) or not all(out.values()):
+        raise ValueError(f"{path}: no <Channels> with a <name> and a <muscleSequence> in every <Channel>")
+    return out
+
+
 def read_subject(path) -> dict:
     """{muscle: {C1, C2, shape_factor, optimal_fiber_length [m], pennation_angle_at_optimal [rad],
     tendon_slack_length [m], max_isometric_force [N], strength}} of a CEINMS subject XML."""

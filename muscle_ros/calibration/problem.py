@@ -1,7 +1,7 @@
 """The calibration problem: calibrated parameters, and CEINMS's objective evaluated for a whole
 population at once through one MuscleBank of P candidates x N muscles (activation mode).
 
-Calibrated values (CEINMS-RT's defaults, `default_specs`):
+Calibrated values (CEINMS-RT's defaults; which ones and their ranges: setup.py):
 - strength coefficient per group of muscles, 0.5-1.5: max_isometric_force = strength x F_o;
 - shape factor A per muscle in (-3, 0) (activation.shape);
 - tendon_slack_length per muscle, x (1 +- 5 %); optimal_fiber_length per muscle, x (1 +- 2.5 %);
@@ -31,6 +31,7 @@ W_FIBRE = 10.0
 FIBRE_RANGE = 0.5  # normalised fibre lengths within 1 +- this are free
 W_SLACK = 10.0
 KINDS = ("strength", "shape_factor", "tendon_slack_length", "optimal_fiber_length", "delay")
+START = {"strength": 1.0, "shape_factor": -0.5, "tendon_slack_length": 1.0, "optimal_fiber_length": 1.0, "delay": 0.1}  # uncalibrated
 
 
 @dataclass(frozen=True)
@@ -46,16 +47,6 @@ class Spec:
     @property
     def name(self) -> str:
         return f"{self.kind}.{self.target}" if self.target else self.kind
-
-
-def default_specs(muscles, groups: dict, delay=(0.0, 0.25, 0.1)) -> list[Spec]:
-    """CEINMS-RT's default calibration set (strength per group, shape, slack, fibre length, one delay)."""
-    specs = [Spec("strength", g, 0.5, 1.5, 1.0) for g in groups]
-    specs += [Spec("shape_factor", m, -2.999, -0.001, -0.5) for m in muscles]
-    specs += [Spec("tendon_slack_length", m, 0.95, 1.05, 1.0) for m in muscles]
-    specs += [Spec("optimal_fiber_length", m, 0.975, 1.025, 1.0) for m in muscles]
-    specs.append(Spec("delay", "", *delay))
-    return specs
 
 
 class Problem:
@@ -79,8 +70,7 @@ class Problem:
     def values(self, x: np.ndarray) -> dict:
         """Per-muscle arrays of one candidate: strength, shape_factor, slack and fibre factors, and the delay."""
         n = len(self.muscles)
-        out = {"strength": np.ones(n), "shape_factor": np.zeros(n), "tendon_slack_length": np.ones(n),
-               "optimal_fiber_length": np.ones(n), "delay": 0.0}
+        out = {k: (v if k == "delay" else np.full(n, v)) for k, v in START.items()}  # what no spec calibrates
         for s, targets, v in zip(self.specs, self._targets, np.clip(x, self.lower, self.upper)):
             if s.kind == "delay":
                 out["delay"] = float(v)

@@ -1,7 +1,7 @@
 """muscle_calibrate: fit a subject's muscle parameters to inverse-dynamics torques (CEINMS's objective).
 
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
-                     [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
+                     [--validate DIR ...] [--setup SETUP.yaml] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
                      [--emg-rest PERCENT|none] [--compare-subject subjectCalibrated.xml]
                      [--workers N | --scheduler tcp://HOST:8786]
@@ -9,7 +9,8 @@
 
 Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
 `geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
-frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py),
+frame. The EMG channels drive the muscles as --setup maps them (default: as CEINMS-RT's
+LowerLimbModel, ceinms.py),
 after each channel's rest level (its --emg-rest percentile over the trial, default 1 %) is removed
 (trials.py).
 The calibrated values, the objective and the optimisers are described in calibration/problem.py
@@ -37,7 +38,8 @@ import yaml
 
 from muscle_ros.calibration import ceinms, trials
 from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
-from muscle_ros.calibration.problem import Problem, Spec, default_specs, fit_statistics
+from muscle_ros.calibration.problem import Problem, Spec, fit_statistics
+from muscle_ros.calibration.setup import DEFAULT, load_setup
 from muscle_ros.calibration.storage import StorageError
 from muscle_ros.core import ParameterError
 from muscle_ros.distributed import TaskEngine, TaskError
@@ -130,6 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
     p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial and windows [s]")
     p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole)")
+    p.add_argument("--setup", type=Path, help="channel map, strength groups and ranges (calibration/setup.py; default CEINMS-RT's)")
     p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
     p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
     p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
@@ -147,13 +150,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args) -> dict:
     base = read_parameters(args.params_file)
-    muscles = [m for m in ceinms.CEINMS_MUSCLES if m in base.muscles]
+    setup = load_setup(args.setup) if args.setup else DEFAULT
+    muscles = setup.muscles(base.muscles)
     if not muscles:
-        raise CalibrationError(f"{args.params_file}: none of the mapped muscles {', '.join(ceinms.CEINMS_MUSCLES)}")
-    groups = {g: tuple(m for m in ms if m in muscles) for g, ms in ceinms.STRENGTH_GROUPS.items()}
-    groups = {g: ms for g, ms in groups.items() if ms}
-    channels = ceinms.muscle_channels(muscles)
-    problem = Problem(base.muscles, muscles, args.dofs, groups, default_specs(muscles, groups))
+        driven = sorted({m for seq in setup.channels.values() for m in seq})
+        raise CalibrationError(f"{args.params_file}: none of the muscles the channel map drives ({', '.join(driven)})")
+    channels = setup.muscle_channels(muscles)
+    groups = setup.groups(muscles)
+    problem = Problem(base.muscles, muscles, args.dofs, groups, setup.specs(muscles))
     calibration = [parse_trial(text) for text in args.trial]
 
     def load(rest):
@@ -188,7 +192,8 @@ def run(args) -> dict:
                 table.append(_row(kind, w, label, pr, x))
             if g is not None:
                 table.append(_row(kind, g, "CEINMS-RT subject, EMG as given", *candidates["CEINMS-RT subject"]))
-    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers, "rest": rest}
+    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers, "rest": rest,
+            "setup": setup}
 
 
 def _row(kind: str, w: trials.Window, label: str, problem: Problem, x: np.ndarray) -> dict:
@@ -215,6 +220,9 @@ def write_outputs(args, out: dict, argv) -> None:
         "workers": out["workers"],
         "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
                      "cma": cma.__version__, "distributed": distributed.__version__},
+        "setup": {"file": str(args.setup) if args.setup else None, "channels": {c: list(m) for c, m in out["setup"].channels.items()},
+                  "strength_groups": {g: list(m) for g, m in problem.groups.items()},
+                  "ranges": {k: list(v) for k, v in out["setup"].ranges.items()}, "calibrate": list(out["setup"].calibrate)},
         "emg_rest": {"percentile": args.emg_rest, "levels": out["rest"]},
         "activation": {"delay_s": values["delay"], "C1": -0.5, "C2": -0.5,
                        "shape_factor": {m: float(values["shape_factor"][i]) for i, m in enumerate(problem.muscles)}},
