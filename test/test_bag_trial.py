@@ -8,8 +8,8 @@ torques and the excitations go through CDR unchanged; the node's L^MT and the tr
 the same spline evaluated at the same q), except the sample period: the .sto path takes the median
 step of the file's text times (0.009999999999999787 s), the bag path the node's 1/rate_hz (0.01 s),
 which moves the 6 Hz Butterworth coefficients, dL^MT/dt and the bank's step by ~1e-14 relative
-(measured: window torques within 2.1e-10 N m of 147 N m, objective terms within 2.3e-11 relative).
-A real error is far above it: a window shifted by one tick moves the objective terms by 1.6e-2."""
+(measured: window torques within 2.5e-10 N m of 131 N m, objective terms within 3e-12 relative).
+A real error is far above it: a window shifted by one tick moves the objective terms by 3e-2."""
 import numpy as np
 import pytest
 import yaml
@@ -17,7 +17,8 @@ import yaml
 import walk36_bag
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.calibration import bag_trial, ceinms, trials
-from muscle_ros.calibration.problem import Problem, default_specs
+from muscle_ros.calibration.problem import Problem
+from muscle_ros.calibration.setup import DEFAULT
 from muscle_ros.calibration.storage import StorageError
 from muscle_ros.tools import calibrate
 from muscle_ros.tools.replay import read_parameters
@@ -39,12 +40,13 @@ def walk(tmp):
 
 @pytest.fixture(scope="module")
 def problem():
-    return Problem(read_parameters(walk36_bag.PARAMS).muscles, MUSCLES, DOFS, ceinms.STRENGTH_GROUPS,
-                   default_specs(MUSCLES, ceinms.STRENGTH_GROUPS))
+    return Problem(read_parameters(walk36_bag.PARAMS).muscles, MUSCLES, DOFS, ceinms.STRENGTH_GROUPS, DEFAULT.specs(MUSCLES))
 
 
 def sto_trial(directory):
-    return trials.load_trial(directory, MUSCLES, ceinms.muscle_channels(MUSCLES), DOFS)
+    """The .sto trial with the envelopes as given: a bag's excitations are taken as the node had them
+    (no rest level removed: emg_node's rule, if any, was applied before the node)."""
+    return trials.load_trial(directory, MUSCLES, ceinms.muscle_channels(MUSCLES), DOFS, rest_percentile=None)
 
 
 def test_bag_trial_equals_the_sto_trial(walk, problem):
@@ -84,7 +86,7 @@ def test_muscle_calibrate_from_a_bag_equals_from_the_sto_directory(walk, tmp, ca
     for label, trial in (("bag", walk["recording"]), ("sto", walk["directory"])):
         out = tmp / f"calibrated_{label}.yaml"
         status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", f"{trial}@2-3.5", "--validate", str(trial),
-                                 "--generations", "1", "--popsize", "4", "--workers", "0", "--output", str(out)])
+                                 "--generations", "1", "--popsize", "4", "--emg-rest", "none", "--workers", "0", "--output", str(out)])
         assert status == 0, capsys.readouterr().err
         provenance = yaml.safe_load((tmp / f"calibrated_{label}.provenance.yaml").read_text())
         objectives[label] = provenance["objective"]

@@ -1,18 +1,23 @@
 """muscle_calibrate: fit a subject's muscle parameters to inverse-dynamics torques (CEINMS's objective).
 
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
-                     [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
+                     [--validate DIR ...] [--setup SETUP.yaml] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
                      [--reference-topic /TOPIC]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
-                     [--compare-subject subjectCalibrated.xml] [--workers N | --scheduler tcp://HOST:8786]
+                     [--emg-rest PERCENT|none] [--compare-subject subjectCalibrated.xml]
+                     [--workers N | --scheduler tcp://HOST:8786]
                      --output CALIBRATED.yaml
 
 Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
 `geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
-frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py).
+frame. The EMG channels drive the muscles as --setup maps them (default: as CEINMS-RT's
+LowerLimbModel, ceinms.py),
+after each channel's rest level (its --emg-rest percentile over the trial, default 1 %) is removed
+(trials.py).
 A trial (or --validate) may instead be a bag muscle_node recorded in joint space and excitation
-mode (calibration/bag_trial.py): its excitations, its poses and L^MT, its geometry's moment arms,
-and as reference the recorded joint_states' effort or --reference-topic's.
+mode (calibration/bag_trial.py): its excitations as recorded (no channel map, no rest removal),
+its poses and L^MT, its geometry's moment arms, and as reference the recorded joint_states' effort
+or --reference-topic's.
 The calibrated values, the objective and the optimisers are described in calibration/problem.py
 and calibration/optimise.py; every generation is evaluated as tasks on the TaskEngine.
 
@@ -38,7 +43,8 @@ import yaml
 
 from muscle_ros.calibration import bag_trial, ceinms, trials
 from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
-from muscle_ros.calibration.problem import Problem, Spec, default_specs, fit_statistics
+from muscle_ros.calibration.problem import Problem, Spec, fit_statistics
+from muscle_ros.calibration.setup import DEFAULT, load_setup
 from muscle_ros.calibration.storage import StorageError
 from muscle_ros.core import ParameterError
 from muscle_ros.distributed import TaskEngine, TaskError
@@ -68,21 +74,23 @@ def parse_trial(text: str):
     return Path(path), windows or [(None, None)]
 
 
-def load_trial(path, muscles, channels, args) -> trials.Trial:
-    """A trial directory of .sto files, or a muscle_node recording (bag_trial.py)."""
+def load_trial(path, muscles, channels, args, rest) -> trials.Trial:
+    """A trial directory of .sto files (EMG rest rule `rest`), or a muscle_node recording
+    (bag_trial.py: its excitations as the node had them)."""
     if bag_trial.is_bag(path):
         return bag_trial.load_bag_trial(path, muscles, args.dofs, args.reference_topic, getattr(args, "geometry", None))
-    return trials.load_trial(path, muscles, channels, args.dofs, args.model)
+    return trials.load_trial(path, muscles, channels, args.dofs, args.model, rest_percentile=rest)
 
 
 def subject_problem(path, problem: Problem) -> tuple[Problem, np.ndarray]:
     """CEINMS-RT's calibrated subject as a fixed candidate: its F_o x strength, L_o, L_s, shape
-    factors and delay CEINMS_DELAY on the base model's other parameters."""
+    factors and delay CEINMS_DELAY on the base model's other parameters, with a rigid tendon (model
+    2b) as CEINMS-RT's LowerLimbModel runs it."""
     subject = ceinms.read_subject(path)
     base = {}
     for m in problem.muscles:
         s = subject[m]
-        base[m] = {**problem.base[m], "max_isometric_force": s["max_isometric_force"] * s["strength"],
+        base[m] = {**problem.base[m], "model": "2b", "max_isometric_force": s["max_isometric_force"] * s["strength"],
                    "optimal_fiber_length": s["optimal_fiber_length"], "tendon_slack_length": s["tendon_slack_length"],
                    "pennation_angle_at_optimal": s["pennation_angle_at_optimal"]}
     specs = [Spec("shape_factor", m, subject[m]["shape_factor"], subject[m]["shape_factor"], subject[m]["shape_factor"])
@@ -120,18 +128,33 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
     plt.close(fig)
 
 
+def rest_percentile(text: str):
+    if text.lower() == "none":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a percentile or 'none'") from None
+    if not 0.0 <= value < 50.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must lie in [0, 50)")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
     p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial (directory or bag) and windows [s]")
     p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole; directory or bag)")
     p.add_argument("--reference-topic", help="bag trials: the JointState topic whose effort is the reference torque (default: joint_states)")
+    p.add_argument("--setup", type=Path, help="channel map, strength groups and ranges (calibration/setup.py; default CEINMS-RT's)")
     p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
     p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
     p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
     p.add_argument("--generations", type=int, default=60)
     p.add_argument("--popsize", type=int, default=16)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--emg-rest", type=rest_percentile, default=trials.REST_PERCENTILE, metavar="PERCENT|none",
+                   help="remove each EMG channel's rest level, its PERCENT-th percentile over the trial (default %(default)s; none: as given)")
     p.add_argument("--compare-subject", type=Path, help="a CEINMS subject XML to report on the same trials")
     p.add_argument("--workers", type=int, help="local worker processes on 127.0.0.1 (default: CPUs; 0: in this process)")
     p.add_argument("--scheduler", help="a running Dask scheduler (tcp://HOST:8786 or a scheduler file)")
@@ -141,21 +164,32 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args) -> dict:
     base = read_parameters(args.params_file)
-    muscles = [m for m in ceinms.CEINMS_MUSCLES if m in base.muscles]
+    setup = load_setup(args.setup) if args.setup else DEFAULT
+    muscles = setup.muscles(base.muscles)
     if not muscles:
-        raise CalibrationError(f"{args.params_file}: none of the mapped muscles {', '.join(ceinms.CEINMS_MUSCLES)}")
-    groups = {g: tuple(m for m in ms if m in muscles) for g, ms in ceinms.STRENGTH_GROUPS.items()}
-    groups = {g: ms for g, ms in groups.items() if ms}
-    channels = ceinms.muscle_channels(muscles)
-    problem = Problem(base.muscles, muscles, args.dofs, groups, default_specs(muscles, groups))
-    loaded, windows, spans = {}, [], []
-    for text in args.trial:
-        path, wins = parse_trial(text)
-        loaded[path] = load_trial(path, muscles, channels, args)
-        for a, b in wins:
-            windows.append(trials.window(loaded[path], a, b))
-            spans.append({"trial": str(path), "start_s": windows[-1].start, "end_s": windows[-1].end})
-    validation = [trials.window(load_trial(p, muscles, channels, args)) for p in args.validate]
+        driven = sorted({m for seq in setup.channels.values() for m in seq})
+        raise CalibrationError(f"{args.params_file}: none of the muscles the channel map drives ({', '.join(driven)})")
+    channels = setup.muscle_channels(muscles)
+    groups = setup.groups(muscles)
+    problem = Problem(base.muscles, muscles, args.dofs, groups, setup.specs(muscles))
+    calibration = [parse_trial(text) for text in args.trial]
+
+    def load(rest):
+        """(calibration windows, validation windows, {trial: rest levels}) with the EMG rest rule `rest`."""
+        windows, validation, levels = [], [], {}
+        for path, wins in calibration:
+            trial = load_trial(path, muscles, channels, args, rest)
+            levels[str(path)] = trial.rest
+            windows += [trials.window(trial, a, b) for a, b in wins]
+        for path in args.validate:
+            trial = load_trial(path, muscles, channels, args, rest)
+            levels[str(path)] = trial.rest
+            validation.append(trials.window(trial))
+        return windows, validation, levels
+
+    windows, validation, rest = load(args.emg_rest)
+    paths = [str(path) for path, wins in calibration for _ in wins]
+    spans = [{"trial": p, "start_s": w.start, "end_s": w.end} for p, w in zip(paths, windows)]
     with TaskEngine(scheduler=args.scheduler, workers=args.workers, progress=False) as engine:
         evaluator = PopulationEvaluator(engine, problem, windows, chunks=max(1, engine.worker_count() // len(windows)))
         result = optimise(evaluator, args.optimiser, args.generations, args.popsize, args.seed)
@@ -163,14 +197,23 @@ def run(args) -> dict:
     candidates = {"uncalibrated": (problem, problem.initial), "calibrated": (problem, result.x)}
     if args.compare_subject:
         candidates["CEINMS-RT subject"] = subject_problem(args.compare_subject, problem)
+    # CEINMS-RT's subject also on the envelopes as given, as CEINMS-RT ran it
+    as_given = load(None) if args.compare_subject and args.emg_rest is not None else ([None] * len(windows), [None] * len(validation))
     table = []
-    for kind, group in (("calibration", windows), ("validation", validation)):
-        for w in group:
+    for kind, group, given in (("calibration", windows, as_given[0]), ("validation", validation, as_given[1])):
+        for w, g in zip(group, given):
             for label, (pr, x) in candidates.items():
-                s = statistics(pr, x, w)
-                table.append({"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
-                              "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w})
-    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers}
+                table.append(_row(kind, w, label, pr, x))
+            if g is not None:
+                table.append(_row(kind, g, "CEINMS-RT subject, EMG as given", *candidates["CEINMS-RT subject"]))
+    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers, "rest": rest,
+            "setup": setup}
+
+
+def _row(kind: str, w: trials.Window, label: str, problem: Problem, x: np.ndarray) -> dict:
+    s = statistics(problem, x, w)
+    return {"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
+            "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w}
 
 
 def write_outputs(args, out: dict, argv) -> None:
@@ -191,6 +234,10 @@ def write_outputs(args, out: dict, argv) -> None:
         "workers": out["workers"],
         "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
                      "cma": cma.__version__, "distributed": distributed.__version__},
+        "setup": {"file": str(args.setup) if args.setup else None, "channels": {c: list(m) for c, m in out["setup"].channels.items()},
+                  "strength_groups": {g: list(m) for g, m in problem.groups.items()},
+                  "ranges": {k: list(v) for k, v in out["setup"].ranges.items()}, "calibrate": list(out["setup"].calibrate)},
+        "emg_rest": {"percentile": args.emg_rest, "levels": out["rest"]},
         "activation": {"delay_s": values["delay"], "C1": -0.5, "C2": -0.5,
                        "shape_factor": {m: float(values["shape_factor"][i]) for i, m in enumerate(problem.muscles)}},
         "calibrated": {s.name: float(v) for s, v in zip(problem.specs, result.x)},
