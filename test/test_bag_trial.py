@@ -81,6 +81,17 @@ def test_ticks_faster_than_the_rate_and_no_recorded_lengths(tmp):
         np.testing.assert_allclose(getattr(bag, name), getattr(sto, name), rtol=RTOL, atol=RTOL * np.abs(getattr(sto, name)).max())
 
 
+def test_a_driver_convention_is_undone(tmp):
+    """joint_states in a driver's convention (knee sign -1, offset 0.1 rad: q_driver = -(q - 0.1),
+    effort = -tau): the trial in the model's convention, the same as the .sto files'."""
+    convention = {"knee_angle_r": {"sign": -1, "offset": 0.1}}
+    recorded = walk36_bag.record(tmp, "driver", seconds=2.0, convention=convention)
+    bag, sto = bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS), sto_trial(recorded["directory"])
+    for name in ("lmt", "moment_arms", "torque"):
+        np.testing.assert_allclose(getattr(bag, name), getattr(sto, name), rtol=RTOL, atol=RTOL * np.abs(getattr(sto, name)).max())
+    assert np.abs(sto.torque[:, 1]).max() > 10  # the knee's torque, whose sign the driver flips
+
+
 def test_muscle_calibrate_from_a_bag_equals_from_the_sto_directory(walk, tmp, capsys):
     objectives = {}
     for label, trial in (("bag", walk["recording"]), ("sto", walk["directory"])):

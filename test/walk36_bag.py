@@ -75,12 +75,16 @@ def id_torques(directory: Path):
     return inverse.time, np.column_stack([inverse.column(f"{d}_moment") for d in DOFS])
 
 
-def input_bag(target: Path, directory: Path, effort: bool = True, drive: str = "excitation") -> Path:
-    """joint_states and the drive at every frame of a trial directory (see the module docstring)."""
+def input_bag(target: Path, directory: Path, effort: bool = True, drive: str = "excitation", convention: dict | None = None) -> Path:
+    """joint_states and the drive at every frame of a trial directory (see the module docstring);
+    convention {coordinate: {sign, offset}}: joint_states in that driver's convention,
+    q_driver = (q - offset) sign, effort = sign tau."""
     ik, emg = (read_storage(directory / n) for n in ("ik.sto", "emgFilt.sto"))
-    q = np.column_stack([ik.angles(d) for d in DOFS])
+    sign = np.array([float((convention or {}).get(d, {}).get("sign", 1)) for d in DOFS])
+    offset = np.array([float((convention or {}).get(d, {}).get("offset", 0.0)) for d in DOFS])
+    q = (np.column_stack([ik.angles(d) for d in DOFS]) - offset) * sign
     qdot = np.gradient(q, ik.time, axis=0)
-    tau = id_torques(directory)[1]
+    tau = sign * id_torques(directory)[1]
     channels = ceinms.muscle_channels(MUSCLES)
     e = np.column_stack([np.mean([emg.column(c) for c in channels[m]], axis=0) for m in MUSCLES])
     with BagWriter(target) as writer:
@@ -115,26 +119,28 @@ def with_reference_topic(recording: Path, target: Path, topic: str, directory: P
     return target
 
 
-def params_file(target: Path, geometry_path: Path, input_mode: str = "excitation", details: bool = True) -> Path:
+def params_file(target: Path, geometry_path: Path, input_mode: str = "excitation", details: bool = True, convention: dict | None = None) -> Path:
     doc = yaml.safe_load(PARAMS.read_text())
     entry = next(iter(doc.values()))["ros__parameters"]
-    entry.update({"input_mode": input_mode, "rate_hz": 100.0, "publish_details": details, "geometry": {"file": str(geometry_path)}})
+    entry.update({"input_mode": input_mode, "rate_hz": 100.0, "publish_details": details,
+                  "geometry": {"file": str(geometry_path), **({"joints": convention} if convention else {})}})
     target.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": entry}}, sort_keys=False))
     return target
 
 
 def record(tmp: Path, name: str, seconds: float = SECONDS, effort: bool = True, input_mode: str = "excitation",
-           rate: float = 100.0, details: bool = True) -> dict:
+           rate: float = 100.0, details: bool = True, convention: dict | None = None) -> dict:
     """{geometry, directory, recording} under tmp (see the module docstring); rate: of the ticks
-    [Hz] (the recorded rate_hz stays 100); details: publish_details (musculotendon_geometry)."""
+    [Hz] (the recorded rate_hz stays 100); details: publish_details (musculotendon_geometry);
+    convention: the driver's geometry.joints (input_bag)."""
     geometry_path = tmp / "walk36_geometry.npz"
     geometry = Geometry.load(geometry_path) if geometry_path.exists() else fit_geometry(geometry_path)
     rows = int(round(seconds * 100))
     directory = tmp / f"{name}_sto"
     if not directory.exists():
         trial_directory(directory, geometry, rows)
-    inputs = input_bag(tmp / f"{name}_inputs", directory, effort=effort, drive=input_mode)
-    params = params_file(tmp / f"{name}.yaml", geometry_path, input_mode, details)
+    inputs = input_bag(tmp / f"{name}_inputs", directory, effort=effort, drive=input_mode, convention=convention)
+    params = params_file(tmp / f"{name}.yaml", geometry_path, input_mode, details, convention)
     recording = tmp / name
     status = replay.main([str(inputs), "--params-file", str(params), "--rate", f"{rate:g}", "--output", str(recording)])
     assert status == 0
