@@ -160,3 +160,58 @@ def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(w
     np.savez(other, **{**arrays, "coefs": arrays["coefs"] * 1.01})
     with pytest.raises(StorageError, match="does not reproduce the node's recorded joint torques"):
         bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS, geometry=other)
+
+
+def test_a_bag_the_live_node_recorded(ros):
+    """muscle_node itself (a process, joint space, excitation mode, 200 Hz) recording while driven
+    with 1.5 s of walk36 at 100 Hz of wall time: its bag is a trial at the node's rate whose
+    torque is the ID torque the driver sent, to the timing of a live graph (the trial starts at the
+    first tick that had every input; the best lag is found within +-50 ms)."""
+    import signal
+    import time
+
+    from sensor_msgs.msg import JointState
+
+    tmp = ros.tmp_path
+    geometry = walk36_bag.fit_geometry(tmp / "walk36_geometry.npz")
+    directory = walk36_bag.trial_directory(tmp / "sto", geometry, rows=150)
+    params = walk36_bag.params_file(tmp / "p.yaml", tmp / "walk36_geometry.npz")
+    doc = yaml.safe_load(params.read_text())
+    doc["muscle_node"]["ros__parameters"].update({"rate_hz": 200.0, "record": {"path": str(tmp / "live")}})
+    params.write_text(yaml.safe_dump(doc, sort_keys=False))
+    proc = ros.start_node(params)
+    pub_joints = ros.node.create_publisher(JointState, "joint_states", 10)
+    pub_drive = ros.node.create_publisher(JointState, "excitation", 10)
+    ticks = []
+    ros.node.create_subscription(JointState, "tendon_force", ticks.append, 10)
+    ros.spin_until(lambda: pub_joints.get_subscription_count() > 0 and pub_drive.get_subscription_count() > 0 and ticks,
+                   what="the node's inputs and ticks")
+    inputs = walk36_bag.input_bag(tmp / "frames", directory)  # the frames, read back as the node would get them
+    from muscle_ros.bag.cdr import decode_joint_state
+    with BagReader(inputs) as reader:
+        frames = [(m.topic, decode_joint_state(m.data)) for m in reader.messages(order="sequence")]
+    start, k = time.monotonic(), 0
+    while k < len(frames):
+        if time.monotonic() >= start + (k // 2) * 0.01:  # joint_states and excitation of frame k // 2
+            topic, msg = frames[k]
+            (pub_joints if topic == "/joint_states" else pub_drive).publish(
+                JointState(name=msg.names, position=msg.position.tolist(), velocity=msg.velocity.tolist(), effort=msg.effort.tolist()))
+            k += 1
+        else:
+            ros.executor.spin_once(timeout_sec=0.001)
+    ros.spin_for(0.1)
+    proc.send_signal(signal.SIGINT)
+    ros.spin_until(lambda: proc.poll() is not None, what="the node to exit")
+    assert proc.returncode == 0, ros.node_log()
+    trial = bag_trial.load_bag_trial(tmp / "live", MUSCLES, DOFS)
+    assert trial.dt == 0.005 and 1.4 <= trial.time[-1] <= 3.0
+    times, tau = walk36_bag.id_torques(directory)
+    reference = trials.lowpass(tau, 0.01)
+    span = trial.time <= 1.4
+    errors = {}
+    for lag in np.arange(-0.05, 0.0501, 0.001):
+        expected = np.column_stack([np.interp(trial.time[span] + lag, times, reference[:, j]) for j in range(2)])
+        errors[lag] = np.sqrt(np.mean((trial.torque[span] - expected) ** 2, axis=0))
+    best = min(errors, key=lambda lag: errors[lag].sum())
+    print(f"live bag: best lag {best * 1e3:.0f} ms, torque RMS error {errors[best]} N m of ranges {np.ptp(reference, axis=0)} N m")
+    assert np.all(errors[best] < 0.05 * np.ptp(reference, axis=0)), (best, errors[best])
