@@ -82,6 +82,18 @@ def test_population_in_one_bank_equals_each_candidate_alone(problem, walk36):
     assert np.ptp(together[:, 0]) > 0  # the candidates differ
 
 
+def test_a_window_starts_at_equilibrium_not_with_a_transient(problem, walk36):
+    """The window 20-21 s alone against the same frames at the end of 19-21 s: the elastic fibres
+    start at equilibrium with the first frame (dF^T/dt = 0, which the first step corrects), so the
+    torques agree from the second frame on and to 1e-3 after 0.1 s, instead of starting at L_o
+    (measured: 9.6 N m at the knee at the second frame, 3.4 N m after 0.1 s)."""
+    short = problem.simulate(problem.initial[None], trials.window(walk36, 20, 21))["torque"][0]
+    long = problem.simulate(problem.initial[None], trials.window(walk36, 19, 21))["torque"][0][-short.shape[0]:]
+    scale = np.abs(long).max(axis=0)
+    assert np.all(np.abs(short[1:10] - long[1:10]) < 0.05 * scale)
+    np.testing.assert_allclose(short[10:], long[10:], atol=1e-3 * scale.max())
+
+
 def test_torque_is_linear_in_strength_and_objective_is_ceinms(problem, walk36):
     """Activation given, F_o only scales the normalised dynamics (rigid: F^T = F_o (a f_L f_V + f_PE)
     cos(alpha); elastic, the shipped 3b: the fibre-length ODE is in F / F_o), so F^T is linear in F_o."""

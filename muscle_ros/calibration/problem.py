@@ -108,6 +108,7 @@ class Problem:
         tendon = np.empty_like(force)
         lmt_all, vmt_all = np.tile(w.lmt, (1, p_count)), np.tile(w.vmt, (1, p_count))
         drive = a.reshape(p_count * n, frames)
+        bank.reset(lmt_all[0], vmt_all[0], drive[:, 0])  # at equilibrium at the window's first frame
         for k in range(frames):
             out = bank.step(w.dt, drive[:, k], lmt_all[k], vmt_all[k])
             force[k] = out.tendon_force
