@@ -8,8 +8,8 @@ torques and the excitations go through CDR unchanged; the node's L^MT and the tr
 the same spline evaluated at the same q), except the sample period: the .sto path takes the median
 step of the file's text times (0.009999999999999787 s), the bag path the node's 1/rate_hz (0.01 s),
 which moves the 6 Hz Butterworth coefficients, dL^MT/dt and the bank's step by ~1e-14 relative
-(measured: window torques within 2.5e-10 N m of 131 N m, objective terms within 3e-12 relative).
-A real error is far above it: a window shifted by one tick moves the objective terms by 3e-2."""
+(measured: window torques within 1.5e-10 N m of 131 N m, objective terms within 6e-12 relative).
+A real error is far above it: a window shifted by one tick moves the objective terms by 2e-2."""
 import numpy as np
 import pytest
 import yaml
