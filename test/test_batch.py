@@ -138,3 +138,19 @@ def test_torque_difference_of_replays_that_do_not_pair_up():
     a = [np.array([1.0, -2.0]), np.array([0.5, 0.0])]
     assert batch.max_torque_difference(a, [np.array([1.0, -2.5]), np.array([0.5, 0.25])]) == 0.5
     assert batch.max_torque_difference(a, a[:1]) == float("inf")
+
+
+def test_rows_of_bags_with_other_coordinates_leave_each_others_columns_empty(tmp_path):
+    rows = [{**batch.empty_row("a", "recorded"), "status": "ok", "knee_peak_abs_torque_Nm": 3.5, "knee_mean_torque_Nm": -1.25},
+            {**batch.empty_row("b", "recorded"), "status": "ok", "pelvis_tx_peak_abs_torque_N": 7.0, "pelvis_tx_mean_torque_N": 2.0},
+            batch.empty_row("c", "recorded")]
+    batch.write_csv(rows, tmp_path / "o.csv")
+    batch.write_parquet(rows, tmp_path / "o.parquet")
+    csv_rows, table = read_csv(tmp_path / "o.csv"), pq.read_table(tmp_path / "o.parquet")
+    columns = ["knee_peak_abs_torque_Nm", "knee_mean_torque_Nm", "pelvis_tx_peak_abs_torque_N", "pelvis_tx_mean_torque_N"]
+    assert list(csv_rows[0])[len(batch.SCALAR_COLUMNS):-len(batch.LIST_COLUMNS)] == columns  # after the scalars, in order
+    assert [r["knee_mean_torque_Nm"] for r in csv_rows] == ["-1.25", "", ""]
+    assert [r["pelvis_tx_peak_abs_torque_N"] for r in csv_rows] == ["", "7.0", ""]
+    assert table.column("knee_peak_abs_torque_Nm").to_pylist() == [3.5, None, None]
+    assert table.column("pelvis_tx_mean_torque_N").to_pylist() == [None, 2.0, None]
+    assert batch.torque_columns({"knee": "rad", "pelvis_tx": "m"}) == [tuple(columns[:2]), tuple(columns[2:])]
