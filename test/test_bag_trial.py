@@ -147,6 +147,14 @@ def test_a_bag_without_reference_torques_is_refused_and_another_topic_can_be_the
     assert status == 2 and "give --reference-topic NAME" in capsys.readouterr().err
 
 
+def test_a_bag_whose_node_never_had_a_coordinate_is_refused(tmp):
+    """joint_states without the knee: the node ran the knee muscles at their nominal length."""
+    recorded = walk36_bag.record(tmp, "ankle_only", seconds=0.5, coordinates=["ankle_angle_r"])
+    with pytest.raises(StorageError, match=r"never received the coordinates \['knee_angle_r'\] that .*med_gas_r.* span: "
+                                           "it ran them at their nominal length"):
+        bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS)
+
+
 def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(walk, tmp):
     with pytest.raises(StorageError, match=r"the node's geometry has no coordinates hip_flexion_r \(it has ankle_angle_r, knee_angle_r\)"):
         bag_trial.load_bag_trial(walk["recording"], MUSCLES, ["hip_flexion_r", "knee_angle_r"])

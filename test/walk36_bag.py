@@ -75,10 +75,11 @@ def id_torques(directory: Path):
     return inverse.time, np.column_stack([inverse.column(f"{d}_moment") for d in DOFS])
 
 
-def input_bag(target: Path, directory: Path, effort: bool = True, drive: str = "excitation", convention: dict | None = None) -> Path:
-    """joint_states and the drive at every frame of a trial directory (see the module docstring);
-    convention {coordinate: {sign, offset}}: joint_states in that driver's convention,
-    q_driver = (q - offset) sign, effort = sign tau."""
+def input_bag(target: Path, directory: Path, effort: bool = True, drive: str = "excitation", convention: dict | None = None,
+              coordinates=DOFS) -> Path:
+    """joint_states (of `coordinates`) and the drive at every frame of a trial directory (see the
+    module docstring); convention {coordinate: {sign, offset}}: joint_states in that driver's
+    convention, q_driver = (q - offset) sign, effort = sign tau."""
     ik, emg = (read_storage(directory / n) for n in ("ik.sto", "emgFilt.sto"))
     sign = np.array([float((convention or {}).get(d, {}).get("sign", 1)) for d in DOFS])
     offset = np.array([float((convention or {}).get(d, {}).get("offset", 0.0)) for d in DOFS])
@@ -93,7 +94,9 @@ def input_bag(target: Path, directory: Path, effort: bool = True, drive: str = "
         for k, t in enumerate(ik.time):
             now = T0 + round(t * 1e9)
             sec, nsec = divmod(now, 10**9)
-            writer.write("/joint_states", encode_joint_state(sec, nsec, "", DOFS, q[k], qdot[k], tau[k] if effort else []), now)
+            sent = [DOFS.index(c) for c in coordinates]
+            writer.write("/joint_states", encode_joint_state(sec, nsec, "", list(coordinates), q[k, sent], qdot[k, sent],
+                                                             tau[k, sent] if effort else []), now)
             writer.write(f"/{drive}", encode_joint_state(sec, nsec, "", MUSCLES, e[k], [], []), now)
     return target
 
@@ -129,17 +132,17 @@ def params_file(target: Path, geometry_path: Path, input_mode: str = "excitation
 
 
 def record(tmp: Path, name: str, seconds: float = SECONDS, effort: bool = True, input_mode: str = "excitation",
-           rate: float = 100.0, details: bool = True, convention: dict | None = None) -> dict:
+           rate: float = 100.0, details: bool = True, convention: dict | None = None, coordinates=DOFS) -> dict:
     """{geometry, directory, recording} under tmp (see the module docstring); rate: of the ticks
     [Hz] (the recorded rate_hz stays 100); details: publish_details (musculotendon_geometry);
-    convention: the driver's geometry.joints (input_bag)."""
+    convention: the driver's geometry.joints, coordinates: those joint_states carries (input_bag)."""
     geometry_path = tmp / "walk36_geometry.npz"
     geometry = Geometry.load(geometry_path) if geometry_path.exists() else fit_geometry(geometry_path)
     rows = int(round(seconds * 100))
     directory = tmp / f"{name}_sto"
     if not directory.exists():
         trial_directory(directory, geometry, rows)
-    inputs = input_bag(tmp / f"{name}_inputs", directory, effort=effort, drive=input_mode, convention=convention)
+    inputs = input_bag(tmp / f"{name}_inputs", directory, effort=effort, drive=input_mode, convention=convention, coordinates=coordinates)
     params = params_file(tmp / f"{name}.yaml", geometry_path, input_mode, details, convention)
     recording = tmp / name
     status = replay.main([str(inputs), "--params-file", str(params), "--rate", f"{rate:g}", "--output", str(recording)])

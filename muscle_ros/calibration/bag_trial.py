@@ -21,8 +21,9 @@ recorded tendon_force message, this module takes what the node had then:
   output or a torque sensor; its latest message by log time at or before the tick), in the
   driver's convention like the pose (tau_model = sign tau_driver).
 
-The trial starts at the first tick at which every calibrated muscle's excitation and every DoF's
-reference torque had been received; the ticks are resampled (linearly) to one rate, the node's
+The trial starts at the first tick at which every calibrated muscle's excitation, every DoF's
+reference torque and every coordinate the muscles span had been received (a bag in which the
+node never received one of them is refused: it ran those muscles at their nominal length); the ticks are resampled (linearly) to one rate, the node's
 rate_hz at the start of the recording, unless they already are at that rate. Then
 trials.build_trial filters them exactly as a .sto trial (the same Trial, windows and objective).
 """
@@ -138,17 +139,22 @@ def _node(reader, where, muscles, dofs, reference_topic, geometry_path) -> _Node
 
 def _ticks(reader, node: _Node, muscles, dofs, where) -> dict:
     """Per tick (a tendon_force message) of the node: time [ns], e, reference torque (NaN until
-    received), F^T, the pose and tau of its joint_torque message and the L^MT of its
+    received), F^T, the pose and tau of its joint_torque message, the L^MT of its
     musculotendon_geometry message (None if not recorded): the next ones in the sequence, as the
-    node publishes them in this order. A tick whose joint_torque was not recorded is left out."""
+    node publishes them in this order; and whether every coordinate the muscles span had come
+    (`posed`). A tick whose joint_torque was not recorded is left out."""
     topics, coords = node.topics, node.geometry.coordinate_names
     force_topic, torque_topic, geometry_topic = topics["tendon_force"], topics["joint_torque"], topics.get("musculotendon_geometry")
     e, effort = np.full(len(muscles), np.nan), np.full(len(dofs), np.nan)
     excitation_index = {m: i for i, m in enumerate(muscles)}
     ticks, other = [], []  # other: (log time, effort by DoF) of a reference topic the node did not subscribe to
-    wanted = {topics["excitation"], force_topic, torque_topic, node.reference, *([geometry_topic] if geometry_topic else [])}
+    received = set()  # the coordinates joint_states named so far
+    needed = {c for m in muscles for c in node.geometry.spanned()[m]}
+    wanted = {topics["excitation"], topics["joint_states"], force_topic, torque_topic, node.reference, *([geometry_topic] if geometry_topic else [])}
     for message in reader.messages(topics=wanted, order="sequence"):
         msg = decode_joint_state(message.data)
+        if message.topic == topics["joint_states"]:
+            received.update(msg.names)
         if message.topic == node.reference:
             values = _efforts(msg, dofs, node.reference, where)
             if node.reference == topics["joint_states"]:
@@ -162,7 +168,7 @@ def _ticks(reader, node: _Node, muscles, dofs, where) -> dict:
                     e[i] = value
         elif message.topic == force_topic:
             ticks.append([message.log_time_ns, e.copy(), effort.copy(), _ordered(msg.effort, msg.names, node.muscles, force_topic, where),
-                          None, None, None])
+                          None, None, None, needed <= received])
         elif message.topic == torque_topic and ticks and ticks[-1][4] is None:
             ticks[-1][4] = _ordered(msg.position, msg.names, coords, torque_topic, where)
             ticks[-1][5] = _ordered(msg.effort, msg.names, coords, torque_topic, where)
@@ -171,7 +177,11 @@ def _ticks(reader, node: _Node, muscles, dofs, where) -> dict:
     ticks = [t for t in ticks if t[4] is not None]
     if not ticks:
         raise StorageError(f"{where}: no tick with its tendon_force and joint_torque messages in the bag")
-    columns = dict(zip(("time", "e", "reference", "force", "pose", "tau", "lmt"), zip(*ticks)))
+    if not needed <= received:
+        spanning = [m for m in muscles if set(node.geometry.spanned()[m]) - received]
+        raise StorageError(f"{where}: the node never received the coordinates {sorted(needed - received)} that "
+                           f"{', '.join(spanning)} span: it ran them at their nominal length, not from the pose")
+    columns = dict(zip(("time", "e", "reference", "force", "pose", "tau", "lmt", "posed"), zip(*ticks)))
     out = {k: np.array(v) for k, v in columns.items() if k != "lmt"}
     out["lmt"] = columns["lmt"]
     if other:
@@ -191,9 +201,9 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
         if never:
             raise StorageError(f"{where}: no {label} for {', '.join(never)} in the bag"
                                + ("; give --reference-topic NAME, a JointState topic with the ID torques in effort" if "torque" in label else ""))
-    complete = np.flatnonzero(np.isfinite(envelopes).all(axis=1) & np.isfinite(references).all(axis=1))
+    complete = np.flatnonzero(np.isfinite(envelopes).all(axis=1) & np.isfinite(references).all(axis=1) & ticks["posed"])
     if complete.size == 0:
-        raise StorageError(f"{where}: no tick at which every excitation and reference torque had been received")
+        raise StorageError(f"{where}: no tick at which every excitation, reference torque and coordinate had been received")
     ready = complete[0]
     # moment arms (and L^MT where not recorded) of the node's geometry at the poses it used, checked on its torques
     q = node.sign * ticks["pose"] + node.offset  # model convention
