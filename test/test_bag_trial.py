@@ -124,6 +124,9 @@ def test_a_bag_not_in_joint_space_or_not_a_recording_is_refused(walk, tmp):
     with pytest.raises(StorageError, match="not a muscle_node recording"):
         bag_trial.load_bag_trial(inputs, MUSCLES, DOFS)
     assert bag_trial.is_bag(inputs) and bag_trial.is_bag(walk["recording"]) and not bag_trial.is_bag(walk["directory"])
+    from muscle_ros.bag.recording import METADATA_NAME
+
+    assert bag_trial.RECORDING_METADATA == METADATA_NAME  # the name the node writes (recording.py imports rclpy)
 
 
 def test_a_bag_without_reference_torques_is_refused_and_another_topic_can_be_the_reference(tmp, capsys):

@@ -23,9 +23,10 @@ recorded tendon_force message, this module takes what the node had then:
 
 The trial starts at the first tick at which every calibrated muscle's excitation, every DoF's
 reference torque and every coordinate the muscles span had been received (a bag in which the
-node never received one of them is refused: it ran those muscles at their nominal length); the ticks are resampled (linearly) to one rate, the node's
-rate_hz at the start of the recording, unless they already are at that rate. Then
-trials.build_trial filters them exactly as a .sto trial (the same Trial, windows and objective).
+node never received such a coordinate is refused: it ran those muscles at their nominal length);
+the ticks are resampled (linearly) to one rate, the node's rate_hz at the start of the recording,
+unless they already are at that rate. Then trials.build_trial filters them exactly as a .sto
+trial (the same Trial, windows and objective).
 """
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ from ..geometry import Geometry, GeometryError
 from .storage import StorageError
 from .trials import Trial, build_trial
 
-RECORDING_METADATA = "muscle_ros"  # bag/recording.py METADATA_NAME (imported there with rclpy)
+RECORDING_METADATA = "muscle_ros"  # bag/recording.py's METADATA_NAME (that module imports rclpy; calibration/ does not)
 TORQUE_CHECK = 1e-6  # max |recorded tau - sign r^T F^T| / max(max |recorded tau|, 1 N m)
 
 
