@@ -5,7 +5,7 @@ and CMA-ES against differential evolution at the same budget of evaluations.
     python bench/bench_calibration.py [--quick] [--generations 30] [--popsize 16] [--workers 2] [--json FILE]
 
 On test/data/ceinms (CEINMS-RT LowerLimbModel, walk36 windows 8-10.5, 22-24.5, 36-38.5, 50-52.5 s,
-the 11 muscles of its map, ankle and knee), config/ceinms_lowerlimb_r.yaml (gait2392, model 2b):
+the 11 muscles of its map, ankle and knee), config/ceinms_lowerlimb_r.yaml (gait2392, model 3b), EMG rest levels removed:
 
 1. chain: candidates evaluated one at a time (a bank of 11 muscles each, in this process), as a
    sequential optimiser (CEINMS's simulated annealing) has to: evaluations/s;
@@ -35,7 +35,7 @@ sys.path[:0] = [str(HERE), str(ROOT)]
 from bench_core import cpu_model  # noqa: E402
 from muscle_ros.calibration import ceinms, trials  # noqa: E402
 from muscle_ros.calibration.optimise import PopulationEvaluator, optimise  # noqa: E402
-from muscle_ros.calibration.problem import Problem, fit_statistics
+from muscle_ros.calibration.problem import Problem, fit_statistics  # noqa: E402
 from muscle_ros.calibration.setup import DEFAULT  # noqa: E402
 from muscle_ros.distributed import TaskEngine  # noqa: E402
 from muscle_ros.tools.replay import read_parameters  # noqa: E402
@@ -65,13 +65,14 @@ def main(argv=None) -> int:
     figures = {}
     with TaskEngine(workers=0, progress=False) as engine:
         evaluate = PopulationEvaluator(engine, problem, windows)
+        evaluate(population[:2])  # warm-up: numba's cache loaded, every shape-dependent function compiled
         start = time.perf_counter()
-        chain = [evaluate(x[None]) for x in population[:4]]
-        figures["chain_evals_per_s"] = 4 / (time.perf_counter() - start)
+        chain = [evaluate(x[None]) for x in population[:8]]
+        figures["chain_evals_per_s"] = 8 / (time.perf_counter() - start)
         start = time.perf_counter()
         together = evaluate(population)
         figures["population_in_process_evals_per_s"] = args.popsize / (time.perf_counter() - start)
-        assert np.allclose(np.concatenate(chain), together[:4], rtol=1e-12)
+        assert np.allclose(np.concatenate(chain), together[:8], rtol=1e-12)
     runs = {}
     with TaskEngine(workers=args.workers, progress=False) as engine:
         evaluate = PopulationEvaluator(engine, problem, windows, chunks=max(1, args.workers // len(windows)))

@@ -31,6 +31,26 @@ def test_mixed_bank_equals_separate_banks_in_caller_order():
         np.testing.assert_array_equal(mixed[:, i], alone[:, 0])
 
 
+def test_run_over_a_record_equals_stepping_it_frame_by_frame():
+    """MuscleBank.run (one compiled call over frames) against step() per frame: bitwise, flags and
+    held outputs included (a NaN length and an excitation above 1 among the frames)."""
+    rng = np.random.default_rng(4)
+    muscles = {"e": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.1,
+                     "tendon_slack_length": 0.2},
+               "r": {"model": "2b", "max_isometric_force": 500.0, "optimal_fiber_length": 0.08, "tendon_slack_length": 0.1}}
+    a, b = MuscleBank(muscles), MuscleBank(muscles)
+    frames = 300
+    lmt = a.nominal_length() * (1 + 0.04 * np.sin(np.arange(frames)[:, None] * 0.03 + np.array([0.0, 1.0])))
+    vmt = np.gradient(lmt, 1e-3, axis=0)
+    drive = rng.uniform(0, 1, (frames, 2))
+    lmt[100, 0], drive[150, 1] = np.nan, 1.5
+    stepped = [a.step(1e-3, drive[k], lmt[k], vmt[k]) for k in range(frames)]
+    out, flags = b.run(1e-3, drive, lmt, vmt)
+    np.testing.assert_array_equal(out, np.array([s.buffer for s in stepped]))
+    np.testing.assert_array_equal(flags, np.array([s.input_flags for s in stepped]))
+    assert flags[100, 0] and flags[150, 1] and b.state() == a.state()
+
+
 def test_bad_inputs_are_clamped_or_held_and_flagged():
     bank = MuscleBank({"a": SOLEUS, "b": SHORT, "c": VASTUS})
     lmt = np.array([0.3, 0.13, 0.24])

@@ -11,7 +11,7 @@ from muscle_ros.runtime.engine import Engine
 MUSCLES = {"e": {"model": "3b", "curves": "thelen2003", "max_isometric_force": 1000.0, "optimal_fiber_length": 0.1, "tendon_slack_length": 0.2},
            "r": {"model": "2a", "max_isometric_force": 500.0, "optimal_fiber_length": 0.08, "tendon_slack_length": 0.1},
            "s": {"model": "1a", "max_isometric_force": 100.0}}
-DISPATCHERS = (kernel.step, kernel.reset, kernel.keep_fiber_lengths, input_rules.take_drive, input_rules.take_lengths,
+DISPATCHERS = (kernel.step, kernel.run, kernel.reset, kernel.keep_fiber_lengths, input_rules.take_drive, input_rules.take_lengths,
                input_rules.held_inputs)
 
 
@@ -31,6 +31,7 @@ def test_inputs_of_any_array_kind_never_compile():
                                        (np.array([1, 0, 1]), strided, 0.0)):
             bank.step(1e-3, drive, lengths, speeds)
             bank.step(5e-3, drive, lengths, speeds)
+        bank.run(1e-3, np.full((3, 3), 0.4), np.tile(readonly, (3, 1)), 0.0)  # a record in one call
         bank.reset(readonly, 0.0, 0.2)
         bank.set_parameters({"e": {"max_isometric_force": 900.0}})
         names = list(MUSCLES)

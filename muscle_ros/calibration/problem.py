@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import MuscleBank, validate_muscle
+from ..core.kernel import FIBER_LENGTH, FORCE, PENNATION
 from . import activation
 from .trials import MAX_DELAY, Window
 
@@ -103,17 +104,12 @@ class Problem:
         a = activation.shape(u, np.array([v["shape_factor"] for v in values])[:, :, None])  # P x N x frames
         bank = MuscleBank(bank_muscles, input_mode="activation", max_step=w.dt)
         frames = w.frames.size
-        force = np.empty((frames, p_count * n))
-        fibre = np.empty_like(force)
-        tendon = np.empty_like(force)
         lmt_all, vmt_all = np.tile(w.lmt, (1, p_count)), np.tile(w.vmt, (1, p_count))
-        drive = a.reshape(p_count * n, frames)
-        bank.reset(lmt_all[0], vmt_all[0], drive[:, 0])  # at equilibrium at the window's first frame
-        for k in range(frames):
-            out = bank.step(w.dt, drive[:, k], lmt_all[k], vmt_all[k])
-            force[k] = out.tendon_force
-            fibre[k] = out.fiber_length
-            tendon[k] = lmt_all[k] - out.fiber_length * np.cos(out.pennation_angle)
+        drive = a.reshape(p_count * n, frames).T
+        bank.reset(lmt_all[0], vmt_all[0], drive[0])  # at equilibrium at the window's first frame
+        out, _ = bank.run(w.dt, drive, lmt_all, vmt_all)
+        force, fibre = out[:, FORCE], out[:, FIBER_LENGTH]
+        tendon = lmt_all - fibre * np.cos(out[:, PENNATION])
         force = force.reshape(frames, p_count, n).transpose(1, 0, 2)
         torque = np.einsum("kmd,pkm->pkd", w.moment_arms, force)
         lo = np.array([[bank_muscles[f"{m}#{p}"]["optimal_fiber_length"] for m in self.muscles] for p in range(p_count)])

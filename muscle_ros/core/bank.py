@@ -141,6 +141,19 @@ class MuscleBank:
         self._last = out
         return BankOutputs(out, flags)
 
+    def run(self, dt: float, drive, lmt, vmt) -> tuple[np.ndarray, np.ndarray]:
+        """step() over a whole record in one compiled call: drive, lmt, vmt frames x muscles (one
+        row a step of dt [s]). Returns the outputs, frames x len(BankOutputs.FIELDS) x muscles,
+        and the input_flags, frames x muscles; the bank ends in the last frame's state."""
+        shape = (len(drive), self.size)
+        drive, lmt, vmt = (np.array(np.broadcast_to(np.asarray(x, float), shape), order="C") for x in (drive, lmt, vmt))  # writeable
+        out = np.empty((shape[0], *self._out_shape))
+        flags = np.empty(shape, np.uint8)
+        kernel.run(self._rows, self._state, drive, lmt, vmt, float(dt), self.max_step, self._excitation, out, flags, self._last)
+        if shape[0]:
+            self._last = out[-1]
+        return out, flags
+
     # ---- runtime changes ------------------------------------------------------------------
     def set_parameters(self, changes: dict):
         """Apply {muscle: {parameter: value}} atomically: everything is validated first, and an

@@ -164,6 +164,14 @@ def step(P, S, drive, lmt, vmt, dt, max_step, excitation, out, flags, last):
 
 
 @jit_noalloc
+def run(P, S, drive, lmt, vmt, dt, max_step, excitation, out, flags, last):
+    """step() once per frame: drive, lmt, vmt frames x muscles, out frames x len(OUTPUTS) x
+    muscles, flags frames x muscles; last: the outputs before the first frame."""
+    for k in range(drive.shape[0]):
+        step(P, S, drive[k], lmt[k], vmt[k], dt, max_step, excitation, out[k], flags[k], last if k == 0 else out[k - 1])
+
+
+@jit_noalloc
 def reset(P, S, lmt, vmt, a, out, last):
     """Every muscle at equilibrium for these inputs (bad ones replaced by the state's LMT and VMT):
     activation a (already in [min_activation, 1]), elastic tendons where dF^T/dt = 0."""
@@ -208,4 +216,7 @@ def warm_up():
     reset(P, S, lmt, vmt, np.full(n, 0.5), out, last)
     for excitation in (True, False):
         step(P, S, np.full(n, 0.9), lmt, vmt, 1e-3, 2e-3, excitation, out, flags, last)
+        frames = np.full((2, n), 0.3)
+        run(P, S, np.full((2, n), 0.9), frames, np.zeros((2, n)), 1e-3, 2e-3, excitation, np.zeros((2, len(OUTPUTS), n)),
+            np.zeros((2, n), np.uint8), last)
     keep_fiber_lengths(P, S, np.full(n, 0.1), np.ones(n, np.bool_))
