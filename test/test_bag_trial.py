@@ -196,7 +196,7 @@ def test_a_bag_the_live_node_recorded(ros):
     ticks = []
     ros.node.create_subscription(JointState, "tendon_force", ticks.append, 10)
     ros.spin_until(lambda: pub_joints.get_subscription_count() > 0 and pub_drive.get_subscription_count() > 0 and ticks,
-                   what="the node's inputs and ticks")
+                   timeout_s=120, what="the node's inputs and ticks")  # its first start may compile
     inputs = walk36_bag.input_bag(tmp / "frames", directory)  # the frames, read back as the node would get them
     from muscle_ros.bag.cdr import decode_joint_state
     with BagReader(inputs) as reader:
