@@ -3,8 +3,9 @@
 A trial directory holds `ik.sto` (coordinates, degrees or radians as its header says), `id.sto`
 (joint moments, N m, columns `<dof>_moment`) and `emgFilt.sto` (normalised EMG envelopes, one
 column per channel), sampled together. The geometry (L^MT and moment arms of the muscles about the
-DoFs at each IK frame) comes from `geometry.npz` in the trial directory (made by OpenSim,
-opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
+DoFs at each IK frame) comes from a fitted geometry file when one is given (geometry_trial.py,
+evaluated at ik.sto's coordinates), else from `geometry.npz` in the trial directory (made by
+OpenSim, opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
 
 The ID torques, L^MT and moment arms are low-passed alike (4th-order Butterworth, zero phase,
 ID_CUTOFF_HZ: kinematics and kinetics filtered at the same cut-off), the EMG goes
@@ -13,13 +14,13 @@ calibrated parameters), and dL^MT/dt is the central difference of L^MT.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.signal import butter, filtfilt
 
-from . import activation, opensim_geometry
+from . import activation, geometry_trial, opensim_geometry
 from .storage import StorageError, check_rate, read_storage
 
 ID_CUTOFF_HZ = 6.0  # [Hz] low-pass of the inverse-dynamics torques (the goals' reference)
@@ -41,6 +42,7 @@ class Trial:
     vmt: np.ndarray  # frames x muscles [m/s]
     moment_arms: np.ndarray  # frames x muscles x dofs [m]
     torque: np.ndarray  # frames x dofs [N m], ID low-passed
+    geometry_notes: dict = field(default_factory=dict)  # from a geometry file: clamped frames, defaulted coordinates
 
 
 @dataclass
@@ -60,12 +62,18 @@ class Window:
     variance: np.ndarray  # dofs: variance of the ID torque over the window [N^2 m^2]
 
 
-def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5) -> Trial:
-    """A trial directory; channels: {muscle: (EMG column, ...)}. StorageError on bad files."""
+def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5,
+               geometry=None) -> Trial:
+    """A trial directory; channels: {muscle: (EMG column, ...)}; geometry: a Geometry for the
+    muscles (geometry_trial.load), which takes precedence over model and the cache. StorageError on bad files."""
     directory = Path(directory)
     emg, inverse = read_storage(directory / "emgFilt.sto"), read_storage(directory / "id.sto")
     cache = directory / "geometry.npz"
-    if model is not None:
+    notes = {}
+    if geometry is not None:
+        geometry = geometry_trial.evaluate(geometry, read_storage(directory / "ik.sto"), list(muscles), list(dofs))
+        notes = {k: geometry[k] for k in ("clamped_frames", "defaulted_coordinates", "unused_coordinates")}
+    elif model is not None:
         geometry = opensim_geometry.cached(model, directory / "ik.sto", list(muscles), list(dofs), cache)
     elif cache.exists():
         with np.load(cache) as f:
@@ -83,7 +91,7 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
     torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
     lmt = lowpass(geometry["lmt"], dt)  # the kinematics filtered as the kinetics are
     return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
-                 lowpass(geometry["moment_arms"], dt), torque)
+                 lowpass(geometry["moment_arms"], dt), torque, notes)
 
 
 def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:

@@ -1,16 +1,18 @@
 """muscle_calibrate: fit a subject's muscle parameters to inverse-dynamics torques (CEINMS's objective).
 
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
-                     [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
+                     [--validate DIR ...] [--dofs ankle_angle_r knee_angle_r] [--geometry FILE.npz | --model MODEL.osim]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
                      [--compare-subject subjectCalibrated.xml] [--workers N | --scheduler tcp://HOST:8786]
                      --output CALIBRATED.yaml
 
-Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
-`geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
-frame. The EMG channels drive the muscles as CEINMS-RT's LowerLimbModel maps them (ceinms.py).
-The calibrated values, the objective and the optimisers are described in calibration/problem.py
-and calibration/optimise.py; every generation is evaluated as tasks on the TaskEngine.
+Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto); L^MT and moment
+arms come from --geometry (a fitted geometry file evaluated at ik.sto's coordinates,
+calibration/geometry_trial.py), else from the trial's OpenSim `geometry.npz` (--model computes
+it); windows are seconds from the trial's first frame. The EMG channels drive the muscles as
+CEINMS-RT's LowerLimbModel maps them (ceinms.py). The calibrated values, the objective and the
+optimisers are described in calibration/problem.py and calibration/optimise.py; every generation
+is evaluated as tasks on the TaskEngine.
 
 Writes CALIBRATED.yaml (a ROS params file muscle_node loads as it is: input_mode activation, the
 muscles with their calibrated max_isometric_force, tendon_slack_length, optimal_fiber_length),
@@ -32,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from muscle_ros.calibration import ceinms, trials
+from muscle_ros.calibration import ceinms, geometry_trial, trials
 from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
 from muscle_ros.calibration.problem import Problem, Spec, default_specs, fit_statistics
 from muscle_ros.calibration.storage import StorageError
@@ -109,13 +111,31 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
     plt.close(fig)
 
 
+def geometry_notes(geometry: dict, trial: trials.Trial, path) -> None:
+    """Record a trial's clamped frames and defaulted coordinates (--geometry) in the provenance's
+    geometry entry, with a warning on stderr."""
+    notes = trial.geometry_notes
+    if not notes:
+        return
+    geometry["trials"][str(path)] = notes
+    if notes["clamped_frames"]:
+        counts = ", ".join(f"{c} {n}" for c, n in notes["clamped_frames"].items())
+        print(f"{PROG}: warning: {path}: frames outside the geometry's fit range, clamped to it: {counts} "
+              f"(of {trial.time.size})", file=sys.stderr)
+    if notes["defaulted_coordinates"]:
+        print(f"{PROG}: warning: {path}: ik.sto lacks {', '.join(notes['defaulted_coordinates'])}: held at the geometry's "
+              f"defaults {notes['defaulted_coordinates']} [rad or m]", file=sys.stderr)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
     p.add_argument("--trial", action="append", required=True, metavar="DIR@START-END,...", help="calibration trial and windows [s]")
     p.add_argument("--validate", action="append", default=[], type=Path, metavar="DIR", help="validation trial (whole)")
     p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
-    p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--geometry", type=Path, metavar="FILE.npz", help="fitted geometry file (muscle_fit_geometry) for L^MT and moment arms")
+    source.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
     p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
     p.add_argument("--generations", type=int, default=60)
     p.add_argument("--popsize", type=int, default=16)
@@ -136,14 +156,23 @@ def run(args) -> dict:
     groups = {g: ms for g, ms in groups.items() if ms}
     channels = ceinms.muscle_channels(muscles)
     problem = Problem(base.muscles, muscles, args.dofs, groups, default_specs(muscles, groups))
+    shape = geometry_trial.load(args.geometry, muscles, args.dofs) if args.geometry else None
+    geometry = ({"source": "geometry file", **geometry_trial.describe(args.geometry, shape), "trials": {}} if shape else
+                {"source": "OpenSim per frame", "model": str(args.model) if args.model else "cached geometry.npz"})
+
+    def load(path) -> trials.Trial:
+        trial = trials.load_trial(path, muscles, channels, args.dofs, args.model, geometry=shape)
+        geometry_notes(geometry, trial, path)
+        return trial
+
     loaded, windows, spans = {}, [], []
     for text in args.trial:
         path, wins = parse_trial(text)
-        loaded[path] = trials.load_trial(path, muscles, channels, args.dofs, args.model)
+        loaded[path] = load(path)
         for a, b in wins:
             windows.append(trials.window(loaded[path], a, b))
             spans.append({"trial": str(path), "start_s": windows[-1].start, "end_s": windows[-1].end})
-    validation = [trials.window(trials.load_trial(p, muscles, channels, args.dofs, args.model)) for p in args.validate]
+    validation = [trials.window(load(p)) for p in args.validate]
     with TaskEngine(scheduler=args.scheduler, workers=args.workers, progress=False) as engine:
         evaluator = PopulationEvaluator(engine, problem, windows, chunks=max(1, engine.worker_count() // len(windows)))
         result = optimise(evaluator, args.optimiser, args.generations, args.popsize, args.seed)
@@ -158,7 +187,8 @@ def run(args) -> dict:
                 s = statistics(pr, x, w)
                 table.append({"set": kind, "trial": w.trial, "window": f"{w.start:g}-{w.end:g} s", "parameters": label,
                               "r2": s["r2"], "rmse": s["rmse"], "torque": s["torque"], "w": w})
-    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers}
+    return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers,
+            "geometry": geometry}
 
 
 def write_outputs(args, out: dict, argv) -> None:
@@ -177,6 +207,7 @@ def write_outputs(args, out: dict, argv) -> None:
         "dofs": list(problem.dofs), "objective": float(result.objective), "optimiser": result.optimiser, "seed": args.seed,
         "generations": result.generations, "evaluations": result.evaluations, "seconds": round(result.seconds, 2),
         "workers": out["workers"],
+        "geometry": out["geometry"],
         "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
                      "cma": cma.__version__, "distributed": distributed.__version__},
         "activation": {"delay_s": values["delay"], "C1": -0.5, "C2": -0.5,
