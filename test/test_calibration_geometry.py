@@ -172,6 +172,12 @@ def test_geometry_file_errors_exit_2(tmp_path, capsys):
     bad.write_text("not an npz")
     status, err = run("--geometry", str(bad))
     assert status == 2 and "not a muscle_ros geometry file" in err
+    arrays = dict(np.load(GEOMETRY))
+    meta = json.loads(str(arrays["meta"]))
+    del meta["coordinates"]
+    np.savez(tmp_path / "no_coordinates.npz", **{**arrays, "meta": np.array(json.dumps(meta))})
+    status, err = run("--geometry", str(tmp_path / "no_coordinates.npz"))
+    assert status == 2 and "no_coordinates.npz: not a muscle_ros geometry file (KeyError: 'coordinates')" in err
     status, err = run("--geometry", str(tmp_path / "absent.npz"))
     assert status == 2 and "absent.npz" in err
     with pytest.raises(SystemExit) as exit_:
@@ -205,7 +211,9 @@ def test_muscle_calibrate_through_the_geometry_file(tmp_path, capsys, problem):
     assert g["source"] == "geometry file" and g["file"] == str(GEOMETRY)
     assert g["sha256"] == hashlib.sha256(GEOMETRY.read_bytes()).hexdigest() and g["model"]["sha256"] == meta["model"]["sha256"]
     assert g["trials"][str(WALK45)]["clamped_frames"] == {}
-    assert "| validation | walk45 | 0-59.04 s | calibrated |" in (tmp_path / "calibrated.report.md").read_text()
+    report = (tmp_path / "calibrated.report.md").read_text()
+    assert "| validation | walk45 | 0-59.04 s | calibrated |" in report
+    assert f"Geometry: `{GEOMETRY}` (sha256 {g['sha256'][:12]}…, fitted from gait2392.osim); frames clamped to its fit range: none." in report
     x = np.array([provenance["calibrated"][s.name] for s in problem.specs])
     shape = geometry_trial.load(GEOMETRY, MUSCLES, DOFS)
     for trial, a, b in ((WALK36, 20, 22.5), (WALK45, 30, 32.5)):
@@ -242,3 +250,4 @@ def test_clamped_frames_are_counted_and_warned(tmp_path, capsys):
     provenance = yaml.safe_load((tmp_path / "c.provenance.yaml").read_text())
     assert provenance["geometry"]["trials"][str(trial)]["clamped_frames"] == {"knee_angle_r": 30}
     assert math.isfinite(provenance["objective"])
+    assert "frames clamped to its fit range: walk36: knee_angle_r 30." in (tmp_path / "c.report.md").read_text()

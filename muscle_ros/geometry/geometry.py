@@ -106,11 +106,11 @@ class Geometry:
                 if meta.get("format") != FORMAT:
                     raise GeometryError(f"{path}: format {meta.get('format')!r}, expected {FORMAT!r}")
                 arrays = {k: data[k] for k in ARRAYS}
-        except (OSError, KeyError, ValueError) as e:
+            geometry = cls(meta, arrays)
+        except (OSError, KeyError, TypeError, ValueError) as e:
             if isinstance(e, GeometryError):
                 raise
             raise GeometryError(f"{path}: not a muscle_ros geometry file ({type(e).__name__}: {e})") from e
-        geometry = cls(meta, arrays)
         return geometry if muscles is None else geometry.select(muscles, source=path)
 
     def select(self, muscles, source="geometry") -> "Geometry":

@@ -127,6 +127,16 @@ def geometry_notes(geometry: dict, trial: trials.Trial, path) -> None:
               f"defaults {notes['defaulted_coordinates']} [rad or m]", file=sys.stderr)
 
 
+def geometry_line(geometry: dict) -> str:
+    """The report's line on where L^MT and moment arms came from."""
+    if geometry["source"] != "geometry file":
+        return f"Geometry: OpenSim per frame ({geometry['model']})."
+    clamped = "; ".join(f"{Path(t).name}: " + ", ".join(f"{c} {n}" for c, n in notes["clamped_frames"].items())
+                        for t, notes in geometry["trials"].items() if notes["clamped_frames"])
+    return (f"Geometry: `{geometry['file']}` (sha256 {geometry['sha256'][:12]}…, fitted from {geometry['model'].get('file', '?')}); "
+            f"frames clamped to its fit range: {clamped or 'none'}.")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0], epilog="See muscle_ros/tools/calibrate.py.")
     p.add_argument("--params-file", type=Path, required=True, help="base ROS params file with the muscles")
@@ -224,7 +234,7 @@ def write_outputs(args, out: dict, argv) -> None:
     lines = [f"# Calibration report: {args.output.name}", "", f"Command: `{command}`", "",
              f"{result.optimiser}, seed {args.seed}: objective {result.objective:.4g} after {result.evaluations} evaluations "
              f"in {result.generations} generations, {result.seconds:.1f} s on {out['workers']} worker(s) "
-             f"({result.evaluations / result.seconds:.1f} evaluations/s)", "",
+             f"({result.evaluations / result.seconds:.1f} evaluations/s)", "", geometry_line(out["geometry"]), "",
              "| set | trial | window | parameters | " + " | ".join(f"R² {d} | RMSE {d} [N m]" for d in problem.dofs) + " |",
              "|---|---|---|---|" + "---:|---:|" * len(problem.dofs)]
     for row in out["table"]:
