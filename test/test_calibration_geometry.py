@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from muscle_ros.calibration import ceinms, geometry_trial, trials
-from muscle_ros.calibration.problem import Problem, default_specs
+from muscle_ros.calibration.problem import Problem
+from muscle_ros.calibration.setup import DEFAULT
 from muscle_ros.calibration.storage import read_storage
 from muscle_ros.geometry import Geometry, GeometryError
 from muscle_ros.tools import calibrate
@@ -189,17 +190,19 @@ def test_geometry_file_errors_exit_2(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def problem():
     base = read_parameters(PARAMS).muscles
-    return Problem(base, MUSCLES, DOFS, ceinms.STRENGTH_GROUPS, default_specs(MUSCLES, ceinms.STRENGTH_GROUPS))
+    return Problem(base, MUSCLES, DOFS, ceinms.STRENGTH_GROUPS, DEFAULT.specs(MUSCLES))
 
 
 def test_muscle_calibrate_through_the_geometry_file(tmp_path, capsys, problem):
     """End to end on one short window; then the calibrated candidate's torques (Problem.simulate)
     through the geometry file against the OpenSim-geometry path on the same windows. Measured
-    here for the calibrated, the initial and 2 random candidates on walk36 20-22.5 s / walk45
-    30-32.5 s: RMS differences 0.40-0.75 / 0.47-0.97 N m at the ankle (max 3.75 / 3.95) and
-    0.06-0.15 / 0.05-0.16 N m at the knee (max 0.77 / 0.94), against ID torques of 36 / 36 N m
-    (ankle) and 13 / 12 N m (knee) RMS: at most 2.7 % of the ankle's. The ankle's share is the
-    subtalar angle (see above). Bounds: ankle RMS 1.3, max 5.5; knee RMS 0.25, max 1.3 N m."""
+    here (elastic-tendon base file, EMG rest 1 %) for the calibrated, the initial and 2 random
+    candidates on walk36 20-22.5 s / walk45 30-32.5 s: RMS differences 0.35-0.64 / 0.44-0.68 N m
+    at the ankle (max 2.8 / 2.0) and 0.08-0.13 / 0.06-0.12 N m at the knee (max 0.63 / 0.47),
+    against ID torques of 36 / 36 N m (ankle) and 13 / 12 N m (knee) RMS: at most 1.9 % of the
+    ankle's. (Rigid-tendon base file, no rest removal: up to 0.97 N m RMS, 3.95 max at the
+    ankle.) The ankle's share is the subtalar angle (see above). Bounds: ankle RMS 1.3, max 5.5;
+    knee RMS 0.25, max 1.3 N m."""
     out = tmp_path / "calibrated.yaml"
     status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@20-21", "--validate", str(WALK45),
                              "--geometry", str(GEOMETRY), "--generations", "2", "--popsize", "4", "--workers", "0",
