@@ -254,3 +254,21 @@ def test_clamped_frames_are_counted_and_warned(tmp_path, capsys):
     assert provenance["geometry"]["trials"][str(trial)]["clamped_frames"] == {"knee_angle_r": 30}
     assert math.isfinite(provenance["objective"])
     assert "frames clamped to its fit range: walk36: knee_angle_r 30." in (tmp_path / "c.report.md").read_text()
+
+
+def test_without_geometry_the_trials_opensim_geometry_is_used(tmp_path, capsys):
+    """Precedence: --geometry, else the trial's geometry.npz (or --model). A trial directory with no
+    geometry.npz needs one of them (test_clamped_frames_are_counted_and_warned runs one with --geometry)."""
+    status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{WALK36}@20-21", "--generations", "1", "--popsize", "2",
+                             "--workers", "0", "--output", str(tmp_path / "c.yaml")])
+    assert status == 0, capsys.readouterr().err
+    provenance = yaml.safe_load((tmp_path / "c.provenance.yaml").read_text())
+    assert provenance["geometry"] == {"source": "OpenSim per frame", "model": "cached geometry.npz"}
+    assert "Geometry: OpenSim per frame (cached geometry.npz)." in (tmp_path / "c.report.md").read_text()
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    for name in ("emgFilt.sto", "id.sto", "ik.sto"):
+        shutil.copyfile(WALK36 / name, bare / name)
+    status = calibrate.main(["--params-file", str(PARAMS), "--trial", f"{bare}@20-21", "--generations", "1", "--popsize", "2",
+                             "--workers", "0", "--output", str(tmp_path / "d.yaml")])
+    assert status == 2 and "no geometry.npz; give --geometry FILE.npz (a fitted geometry) or --model MODEL.osim" in capsys.readouterr().err

@@ -103,7 +103,7 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
                 raise StorageError(f"{cache}: made for muscles {list(f['muscles'])} and DoFs {list(f['dofs'])}; give --model to recompute")
             geometry = {k: f[k] for k in ("time", "lmt", "moment_arms")}
     else:
-        raise StorageError(f"{directory}: no geometry.npz; give --model MODEL.osim to compute it with OpenSim")
+        raise StorageError(f"{directory}: no geometry.npz; give --geometry FILE.npz (a fitted geometry) or --model MODEL.osim (OpenSim computes it)")
     time = geometry["time"]
     dt = check_rate(time, str(directory / "ik.sto"))
     for s in (emg, inverse):
