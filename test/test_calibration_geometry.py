@@ -197,8 +197,8 @@ def test_muscle_calibrate_through_the_geometry_file(tmp_path, capsys, problem):
     """End to end on one short window; then the calibrated candidate's torques (Problem.simulate)
     through the geometry file against the OpenSim-geometry path on the same windows. Measured
     here (elastic-tendon base file, EMG rest 1 %) for the calibrated, the initial and 2 random
-    candidates on walk36 20-22.5 s / walk45 30-32.5 s: RMS differences 0.35-0.64 / 0.44-0.68 N m
-    at the ankle (max 2.8 / 2.0) and 0.08-0.13 / 0.06-0.12 N m at the knee (max 0.63 / 0.47),
+    candidates on walk36 20-22.5 s / walk45 30-32.5 s: RMS differences 0.35-0.65 / 0.44-0.68 N m
+    at the ankle (max 2.0 / 2.2) and 0.05-0.13 / 0.06-0.12 N m at the knee (max 0.45 / 0.47),
     against ID torques of 36 / 36 N m (ankle) and 13 / 12 N m (knee) RMS: at most 1.9 % of the
     ankle's. (Rigid-tendon base file, no rest removal: up to 0.97 N m RMS, 3.95 max at the
     ankle.) The ankle's share is the subtalar angle (see above). Bounds: ankle RMS 1.3, max 5.5;
