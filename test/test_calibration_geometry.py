@@ -111,6 +111,21 @@ def test_ankle_muscles_differ_by_the_subtalar_angle_only(geometry, tmp_path):
     assert np.all(err[ankle, 1] < 0.01) and np.all(err[ankle, 3] < 0.05)  # measured: < 0.0001 mm and < 0.001 mm
 
 
+@pytest.mark.parametrize("trial", [WALK36, WALK45], ids=["walk36", "walk45"])
+def test_the_calibrations_geometry_file_with_subtalar_matches_opensim(trial):
+    """config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz: the 11 muscles fitted over hip,
+    knee, ankle and subtalar (its meta has the command) against OpenSim's per-frame geometry.
+    Measured (both trials): L^MT 0.065 mm max, r 1.6 mm max (rect_fem_r, issue 11's known miss)."""
+    shipped = geometry_trial.load(ROOT / "config" / "geometry" / "ceinms_gait2392_right_leg_ankle_knee.npz", MUSCLES, DOFS)
+    got = geometry_trial.evaluate(shipped, read_storage(trial / "ik.sto"), MUSCLES, DOFS)
+    with np.load(trial / "geometry.npz") as f:
+        err = errors_mm(got, {k: f[k] for k in ("lmt", "moment_arms")})
+    assert got["unused_coordinates"] == ["mtp_angle_r"] and got["clamped_frames"] == {}
+    assert np.all(err[:, 1] < 0.1) and np.all(err[:, 3] < 2.0)  # issue 11's r_max goal: 2 mm
+    ankle = [MUSCLES.index(m) for m in ANKLE_MUSCLES]
+    assert np.all(err[ankle, 1] < 0.01)  # the subtalar joint followed (2.9 mm without it)
+
+
 def synthetic_geometry(default_slide=0.02) -> Geometry:
     """Two muscles, L = 0.3 - 0.04 knee (knee in rad, fit range -2..0.1) and L = 0.2 + 0.5 slide
     (slide in m, 0..0.05): cubic splines reproduce these lines exactly."""
