@@ -102,7 +102,11 @@ def test_muscle_calibrate_from_a_bag_equals_from_the_sto_directory(walk, tmp, ca
         provenance = yaml.safe_load((tmp / f"calibrated_{label}.provenance.yaml").read_text())
         objectives[label] = provenance["objective"]
         assert provenance["windows"] == [{"trial": str(trial), "start_s": 2.0, "end_s": 3.5}]
-        assert f"| validation | {trial.name} | 0-8 s | calibrated |" in (tmp / f"calibrated_{label}.report.md").read_text()
+        report = (tmp / f"calibrated_{label}.report.md").read_text()
+        assert f"| validation | {trial.name} | 0-8 s | calibrated |" in report
+        if label == "bag":  # the geometry the node ran with, in the provenance and the report
+            assert provenance["geometry"]["bags"] == {str(trial): str(walk["geometry"])}
+            assert f"moment arms from the geometry file it ran with ({trial.name}: `{walk['geometry']}`)" in report
     assert objectives["bag"] == pytest.approx(objectives["sto"], rel=RTOL) and objectives["sto"] > 0
 
 
@@ -158,7 +162,7 @@ def test_a_bag_whose_node_never_had_a_coordinate_is_refused(tmp):
         bag_trial.load_bag_trial(recorded["recording"], MUSCLES, DOFS)
 
 
-def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(walk, tmp):
+def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(walk, tmp, capsys):
     with pytest.raises(StorageError, match=r"the node's geometry has no coordinates hip_flexion_r \(it has ankle_angle_r, knee_angle_r\)"):
         bag_trial.load_bag_trial(walk["recording"], MUSCLES, ["hip_flexion_r", "knee_angle_r"])
     with pytest.raises(StorageError, match="the node had no muscles glmax1_r"):
@@ -171,6 +175,9 @@ def test_a_bag_without_the_dofs_or_muscles_or_with_another_geometry_is_refused(w
     np.savez(other, **{**arrays, "coefs": arrays["coefs"] * 1.01})
     with pytest.raises(StorageError, match="does not reproduce the node's recorded joint torques"):
         bag_trial.load_bag_trial(walk["recording"], MUSCLES, DOFS, geometry=other)
+    status = calibrate.main(["--params-file", str(walk36_bag.PARAMS), "--trial", str(walk["recording"]), "--geometry", str(other),
+                             "--workers", "0", "--output", str(tmp / "c.yaml")])  # --geometry is the bags' geometry too
+    assert status == 2 and "does not reproduce the node's recorded joint torques" in capsys.readouterr().err
 
 
 def test_a_bag_the_live_node_recorded(ros):

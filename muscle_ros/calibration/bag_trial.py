@@ -26,7 +26,7 @@ reference torque and every coordinate the muscles span had been received (a bag 
 node never received such a coordinate is refused: it ran those muscles at their nominal length);
 the ticks are resampled (linearly) to one rate, the node's rate_hz at the start of the recording,
 unless they already are at that rate. Then trials.build_trial filters them exactly as a .sto
-trial (the same Trial, windows and objective).
+trial (the same Trial, windows and objective; its geometry_notes name the geometry file used).
 """
 from __future__ import annotations
 
@@ -67,13 +67,14 @@ def _recording(reader: BagReader, where: str) -> tuple[dict, dict]:
         raise StorageError(f"{where}: unreadable {RECORDING_METADATA!r} metadata record ({type(e).__name__}: {e})") from e
 
 
-def _geometry(path, recorded: str, muscles, where: str) -> Geometry:
+def _geometry(path, recorded: str, muscles, where: str) -> tuple[Geometry, Path]:
+    """(the geometry, its file): `path`, else the node's geometry.file (relative: to the bag too)."""
     if path is None:
         path = Path(recorded)
         if not path.is_absolute() and not path.exists():
             path = Path(where).parent / path
     try:
-        return Geometry.load(path, muscles=list(muscles))
+        return Geometry.load(path, muscles=list(muscles)), Path(path)
     except GeometryError as e:
         raise StorageError(f"{where}: the node's geometry (moment arms): {e}; give the geometry file the node ran with") from e
 
@@ -98,6 +99,7 @@ class _Node:
     params: dict
     muscles: list
     geometry: Geometry
+    geometry_file: Path
     sign: np.ndarray  # per coordinate of the geometry
     offset: np.ndarray
     reference: str  # the reference torque topic
@@ -125,7 +127,7 @@ def _node(reader, where, muscles, dofs, reference_topic, geometry_path) -> _Node
     missing = [m for m in muscles if m not in node_muscles]
     if missing:
         raise StorageError(f"{where}: the node had no muscles {', '.join(missing)} (it had {', '.join(node_muscles)})")
-    geometry = _geometry(geometry_path, geometry_file, node_muscles, where)
+    geometry, geometry_file = _geometry(geometry_path, geometry_file, node_muscles, where)
     coords = geometry.coordinate_names
     absent = [d for d in dofs if d not in coords]
     if absent:
@@ -135,7 +137,7 @@ def _node(reader, where, muscles, dofs, reference_topic, geometry_path) -> _Node
     joints = (params.get("geometry") or {}).get("joints") or {}
     sign = np.array([float(joints.get(c, {}).get("sign", 1.0)) for c in coords])
     offset = np.array([float(joints.get(c, {}).get("offset", 0.0)) for c in coords])
-    return _Node(topics, params, node_muscles, geometry, sign, offset, reference)
+    return _Node(topics, params, node_muscles, geometry, geometry_file, sign, offset, reference)
 
 
 def _ticks(reader, node: _Node, muscles, dofs, where) -> dict:
@@ -230,7 +232,8 @@ def _load(reader, where, muscles, dofs, reference_topic, geometry_path, c1, c2) 
     if grid.size != t.size or not np.allclose(t, grid, rtol=0.0, atol=1e-6 * dt):
         columns = [_resample(grid, t, c) for c in columns]
     e, lmt, moment_arms, torque = columns
-    return build_trial(Path(where).name.removesuffix(".mcap"), dt, grid, e.T, lmt, moment_arms, torque, c1, c2)
+    return build_trial(Path(where).name.removesuffix(".mcap"), dt, grid, e.T, lmt, moment_arms, torque, c1, c2,
+                       notes={"node_geometry": str(node.geometry_file)})
 
 
 def _ordered(values, names, wanted, topic, where) -> np.ndarray:

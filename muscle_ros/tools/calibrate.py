@@ -1,17 +1,18 @@
 """muscle_calibrate: fit a subject's muscle parameters to inverse-dynamics torques (CEINMS's objective).
 
     muscle_calibrate --params-file BASE.yaml --trial DIR@START-END[,START-END ...] [--trial ...]
-                     [--validate DIR ...] [--setup SETUP.yaml] [--dofs ankle_angle_r knee_angle_r] [--model MODEL.osim]
-                     [--reference-topic /TOPIC]
+                     [--validate DIR ...] [--setup SETUP.yaml] [--dofs ankle_angle_r knee_angle_r]
+                     [--geometry FILE.npz | --model MODEL.osim] [--reference-topic /TOPIC]
                      [--optimiser cma|de] [--generations 60] [--popsize 16] [--seed 1]
                      [--emg-rest PERCENT|none] [--compare-subject subjectCalibrated.xml]
                      [--workers N | --scheduler tcp://HOST:8786]
                      --output CALIBRATED.yaml
 
-Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto, and the geometry
-`geometry.npz` or --model to compute it with OpenSim); windows are seconds from the trial's first
-frame. The EMG channels drive the muscles as --setup maps them (default: as CEINMS-RT's
-LowerLimbModel, ceinms.py),
+Trials are directories of OpenSim files (trials.py: ik.sto, id.sto, emgFilt.sto); L^MT and moment
+arms come from --geometry (a fitted geometry file evaluated at ik.sto's coordinates,
+calibration/geometry_trial.py), else from the trial's OpenSim `geometry.npz` (--model computes
+it); windows are seconds from the trial's first frame. The EMG channels drive the muscles as
+--setup maps them (default: as CEINMS-RT's LowerLimbModel, ceinms.py),
 after each channel's rest level (its --emg-rest percentile over the trial, default 1 %) is removed
 (trials.py).
 A trial (or --validate) may instead be a bag muscle_node recorded in joint space and excitation
@@ -41,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from muscle_ros.calibration import bag_trial, ceinms, trials
+from muscle_ros.calibration import bag_trial, ceinms, geometry_trial, trials
 from muscle_ros.calibration.optimise import OPTIMISERS, PopulationEvaluator, optimise
 from muscle_ros.calibration.problem import Problem, Spec, fit_statistics
 from muscle_ros.calibration.setup import DEFAULT, load_setup
@@ -74,12 +75,12 @@ def parse_trial(text: str):
     return Path(path), windows or [(None, None)]
 
 
-def load_trial(path, muscles, channels, args, rest) -> trials.Trial:
+def load_trial(path, muscles, channels, args, rest, shape=None) -> trials.Trial:
     """A trial directory of .sto files (EMG rest rule `rest`), or a muscle_node recording
     (bag_trial.py: its excitations as the node had them)."""
     if bag_trial.is_bag(path):
         return bag_trial.load_bag_trial(path, muscles, args.dofs, args.reference_topic, getattr(args, "geometry", None))
-    return trials.load_trial(path, muscles, channels, args.dofs, args.model, rest_percentile=rest)
+    return trials.load_trial(path, muscles, channels, args.dofs, args.model, rest_percentile=rest, geometry=shape)
 
 
 def subject_problem(path, problem: Problem) -> tuple[Problem, np.ndarray]:
@@ -128,6 +129,38 @@ def plot(path: Path, w: trials.Window, curves: dict, dofs, seconds: float = 6.0)
     plt.close(fig)
 
 
+def geometry_notes(geometry: dict, trial: trials.Trial, path) -> None:
+    """Record a trial's clamped frames and defaulted coordinates (--geometry) in the provenance's
+    geometry entry, with a warning on stderr (once per trial)."""
+    notes = trial.geometry_notes
+    if "node_geometry" in notes:  # a bag trial (bag_trial.py): the geometry file its node ran with
+        geometry.setdefault("bags", {})[str(path)] = notes["node_geometry"]
+        return
+    if not notes or str(path) in geometry["trials"]:
+        return
+    geometry["trials"][str(path)] = notes
+    if notes["clamped_frames"]:
+        counts = ", ".join(f"{c} {n}" for c, n in notes["clamped_frames"].items())
+        print(f"{PROG}: warning: {path}: frames outside the geometry's fit range, clamped to it: {counts} "
+              f"(of {trial.time.size})", file=sys.stderr)
+    if notes["defaulted_coordinates"]:
+        print(f"{PROG}: warning: {path}: ik.sto lacks {', '.join(notes['defaulted_coordinates'])}: held at the geometry's "
+              f"defaults {notes['defaulted_coordinates']} [rad or m]", file=sys.stderr)
+
+
+def geometry_line(geometry: dict) -> str:
+    """The report's line on where L^MT and moment arms came from."""
+    bags = geometry.get("bags")
+    prefix = ("Geometry of the bags: L^MT as their node computed it, moment arms from the geometry file it ran with ("
+              + "; ".join(f"{Path(t).name}: `{f}`" for t, f in bags.items()) + "). Of the trial directories: ") if bags else "Geometry: "
+    if geometry["source"] != "geometry file":
+        return f"{prefix}OpenSim per frame ({geometry['model']})."
+    clamped = "; ".join(f"{Path(t).name}: " + ", ".join(f"{c} {n}" for c, n in notes["clamped_frames"].items())
+                        for t, notes in geometry["trials"].items() if notes["clamped_frames"])
+    return (f"{prefix}`{geometry['file']}` (sha256 {geometry['sha256'][:12]}…, fitted from {geometry['model'].get('file', '?')}); "
+            f"frames clamped to its fit range: {clamped or 'none'}.")
+
+
 def rest_percentile(text: str):
     if text.lower() == "none":
         return None
@@ -148,7 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--reference-topic", help="bag trials: the JointState topic whose effort is the reference torque (default: joint_states)")
     p.add_argument("--setup", type=Path, help="channel map, strength groups and ranges (calibration/setup.py; default CEINMS-RT's)")
     p.add_argument("--dofs", nargs="+", default=list(ceinms.DOFS))
-    p.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument("--geometry", type=Path, metavar="FILE.npz", help="fitted geometry file (muscle_fit_geometry) for L^MT and moment arms")
+    source.add_argument("--model", type=Path, help="OpenSim model to compute trial geometry with (cached as geometry.npz)")
     p.add_argument("--optimiser", choices=OPTIMISERS, default="cma")
     p.add_argument("--generations", type=int, default=60)
     p.add_argument("--popsize", type=int, default=16)
@@ -172,17 +207,22 @@ def run(args) -> dict:
     channels = setup.muscle_channels(muscles)
     groups = setup.groups(muscles)
     problem = Problem(base.muscles, muscles, args.dofs, groups, setup.specs(muscles))
+    shape = geometry_trial.load(args.geometry, muscles, args.dofs) if args.geometry else None
+    geometry = ({"source": "geometry file", **geometry_trial.describe(args.geometry, shape), "trials": {}} if shape else
+                {"source": "OpenSim per frame", "model": str(args.model) if args.model else "cached geometry.npz"})
     calibration = [parse_trial(text) for text in args.trial]
 
     def load(rest):
         """(calibration windows, validation windows, {trial: rest levels}) with the EMG rest rule `rest`."""
         windows, validation, levels = [], [], {}
         for path, wins in calibration:
-            trial = load_trial(path, muscles, channels, args, rest)
+            trial = load_trial(path, muscles, channels, args, rest, shape)
+            geometry_notes(geometry, trial, path)
             levels[str(path)] = trial.rest
             windows += [trials.window(trial, a, b) for a, b in wins]
         for path in args.validate:
-            trial = load_trial(path, muscles, channels, args, rest)
+            trial = load_trial(path, muscles, channels, args, rest, shape)
+            geometry_notes(geometry, trial, path)
             levels[str(path)] = trial.rest
             validation.append(trials.window(trial))
         return windows, validation, levels
@@ -207,7 +247,7 @@ def run(args) -> dict:
             if g is not None:
                 table.append(_row(kind, g, "CEINMS-RT subject, EMG as given", *candidates["CEINMS-RT subject"]))
     return {"problem": problem, "result": result, "windows": spans, "table": table, "base": base, "workers": workers, "rest": rest,
-            "setup": setup}
+            "setup": setup, "geometry": geometry}
 
 
 def _row(kind: str, w: trials.Window, label: str, problem: Problem, x: np.ndarray) -> dict:
@@ -232,6 +272,7 @@ def write_outputs(args, out: dict, argv) -> None:
         "dofs": list(problem.dofs), "objective": float(result.objective), "optimiser": result.optimiser, "seed": args.seed,
         "generations": result.generations, "evaluations": result.evaluations, "seconds": round(result.seconds, 2),
         "workers": out["workers"],
+        "geometry": out["geometry"],
         "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
                      "cma": cma.__version__, "distributed": distributed.__version__},
         "setup": {"file": str(args.setup) if args.setup else None, "channels": {c: list(m) for c, m in out["setup"].channels.items()},
@@ -252,7 +293,7 @@ def write_outputs(args, out: dict, argv) -> None:
     lines = [f"# Calibration report: {args.output.name}", "", f"Command: `{command}`", "",
              f"{result.optimiser}, seed {args.seed}: objective {result.objective:.4g} after {result.evaluations} evaluations "
              f"in {result.generations} generations, {result.seconds:.1f} s on {out['workers']} worker(s) "
-             f"({result.evaluations / result.seconds:.1f} evaluations/s)", "",
+             f"({result.evaluations / result.seconds:.1f} evaluations/s)", "", geometry_line(out["geometry"]), "",
              "| set | trial | window | parameters | " + " | ".join(f"R² {d} | RMSE {d} [N m]" for d in problem.dofs) + " |",
              "|---|---|---|---|" + "---:|---:|" * len(problem.dofs)]
     for row in out["table"]:
