@@ -2,10 +2,11 @@
 
 Per channel, at the EMG sample rate: offset removal (optional), Butterworth high-pass, full-wave
 rectification, Butterworth low-pass (the envelope). Then decimation (every `decimation`-th
-envelope sample: only after the low-pass, so nothing aliases), normalisation by the channel's MVC
-and clamping to [0, 1]. Per muscle, at the excitation rate: the weighted sum of its channels (or
-its constant), clamped to [0, 1]; the electromechanical delay d; the CEINMS second-order neural
-filter (Lloyd & Besier 2003; CEINMS ExponentialActivation)
+envelope sample: only after the low-pass, so nothing aliases), normalisation between the
+channel's rest level and its MVC, (envelope - rest) / (mvc - rest), clamped to [0, 1]. Per
+muscle, at the excitation rate: the weighted sum of its channels (or its constant), clamped to
+[0, 1]; the electromechanical delay d; the CEINMS second-order neural filter (Lloyd & Besier
+2003; CEINMS ExponentialActivation)
 
     u(t) = alpha e(t - d) - beta1 u(t - 1) - beta2 u(t - 2),
     beta1 = C1 + C2,  beta2 = C1 C2,  alpha = 1 + beta1 + beta2  (unity gain at DC),
@@ -50,9 +51,11 @@ def shape_factor(u, a):
 
 
 @jit
-def _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
-    """One excitation sample from one envelope sample per channel: normalise and clamp, map to
-    muscles, delay, neural filter, shape factor; writes out [muscles]; ring/u_hist carried."""
+def _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
+    """One excitation sample from one envelope sample per channel: normalise ((env - rest) / span,
+    span = mvc - rest) and clamp, map to muscles, delay, neural filter, shape factor; writes out
+    [muscles]; ring/u_hist carried. A division, not a product with 1/span: at rest = 0 it is
+    env / mvc bit for bit, as recordings made before rest existed were computed."""
     n_muscles, n_channels = weights.shape
     length = ring.shape[1]
     for m in range(n_muscles):
@@ -63,7 +66,7 @@ def _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, rin
                 sources += 1
                 if not dead[c]:
                     alive += 1
-                    s += w * min(max(env[c] / mvc[c], 0.0), 1.0)
+                    s += w * min(max((env[c] - rest[c]) / span[c], 0.0), 1.0)
         if sources == 0:
             s = constant[m]
         s = min(max(s, 0.0), 1.0)
@@ -78,7 +81,7 @@ def _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, rin
 
 @jit
 def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, counters, limits,
-         mvc, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
+         rest, span, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
     """Filter the block x [samples, channels] at the EMG rate and emit an excitation row into out
     (and the envelope into env_out) every `decimation` samples; returns the number of rows written. limits = (decimation,
     adc_range, silence samples, remove_offset)."""
@@ -117,7 +120,7 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
                 fault = max(last_fault[c, 0], last_fault[c, 1])
                 dead[c] = (t - fault < silence) or (t - last_change[c] >= silence)
             pos = counters[_RING_POS]
-            _excitation_stage(env, mvc, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
+            _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
             env_out[n_out] = env
             counters[_RING_POS] = (pos + 1) % ring.shape[1]
             counters[_LAST_OUTPUT] = t
@@ -126,10 +129,10 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
 
 
 @jit
-def _excitations(env, mvc, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
+def _excitations(env, rest, span, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
     """The excitation stage over rows of envelopes (offline mode), state from zero."""
     for i in range(env.shape[0]):
-        _excitation_stage(env[i], mvc, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
+        _excitation_stage(env[i], rest, span, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
 
 
 class EmgChain:
@@ -144,6 +147,7 @@ class EmgChain:
         self.lowpass = butterworth("lowpass", cfg.lowpass_frequency, cfg.lowpass_order, cfg.sample_rate)
         n_ch, n_m = len(cfg.channel_names), len(cfg.muscle_names)
         self._coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
+        self._span = cfg.span
         self._limits = np.array([cfg.decimation, cfg.adc_range, max(1, round(cfg.silence_timeout * cfg.sample_rate)),
                                  float(cfg.remove_offset)])
         self._z_hp = np.zeros((n_ch, self.highpass.shape[0], 2))
@@ -177,7 +181,7 @@ class EmgChain:
             self._out, self._env_out = np.zeros((2 * rows, self._out.shape[1])), np.zeros((2 * rows, self._env_out.shape[1]))
         cfg = self.config
         n = _run(x, self._offset, self.highpass, self._z_hp, self.lowpass, self._z_lp, self._last_value,
-                 self._last_change, self._last_fault, self._counters, self._limits, cfg.mvc, cfg.weights,
+                 self._last_change, self._last_fault, self._counters, self._limits, cfg.rest, self._span, cfg.weights,
                  cfg.constant, self._coef, cfg.shape_factor, cfg.delay, self._ring, self._u_hist, self.envelope,
                  self._dead, self._out, self._env_out)
         if n:
@@ -233,14 +237,14 @@ def offline_envelope(x, config: EmgConfig, padding: str = "scipy") -> np.ndarray
 
 def offline_excitation(x, config: EmgConfig, padding: str = "scipy") -> np.ndarray:
     """Excitations [k, muscles] of a recorded trial: offline_envelope decimated, then the same
-    excitation stage as the stream (normalisation, map, delay, neural filter, shape; causal,
-    since these model the muscle, not noise)."""
+    excitation stage as the stream (normalisation between rest and MVC, map, delay, neural filter,
+    shape; causal, since these model the muscle, not noise)."""
     cfg = config
     env = np.ascontiguousarray(offline_envelope(x, cfg, padding)[cfg.decimation - 1:: cfg.decimation])
     n_m = len(cfg.muscle_names)
     out = np.zeros((env.shape[0], n_m))
     coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
-    _excitations(env, cfg.mvc, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
+    _excitations(env, cfg.rest, cfg.span, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
                  cfg.delay, np.zeros((n_m, int(cfg.delay.max()) + 1)), np.zeros((n_m, 2)), out)
     return out
 

@@ -2,7 +2,8 @@
 
 Three groups (README "EMG front end" has the table):
 - the chain (SETTINGS): sample rate, filters, decimation, safety limits;
-- per channel (`channels.<name>.<key>`, CHANNEL_KEYS): mvc;
+- per channel (`channels.<name>.<key>`, CHANNEL_KEYS): mvc and rest (the channel's value is
+  (envelope - rest) / (mvc - rest), clamped to [0, 1]);
 - per muscle (`muscles.<name>.<key>`, MUSCLE_KEYS): its source channels and weights, or a
   constant excitation, and its neural filter (c1, c2), shape factor and electromechanical delay.
 """
@@ -27,7 +28,10 @@ SETTINGS = {
     "adc_range": (0.0, "a sample with |x| >= adc_range is saturated (0 = not checked), in the EMG's units"),
     "silence_timeout": (0.1, "a channel whose value has not changed for this long [s] is silent (dead)"),
 }
-CHANNEL_KEYS = {"mvc": (1.0, "envelope at maximum voluntary contraction, in the EMG's units (muscle_emg_mvc)")}
+CHANNEL_KEYS = {
+    "mvc": (1.0, "envelope at maximum voluntary contraction, in the EMG's units (muscle_emg_mvc)"),
+    "rest": (0.0, "envelope at rest (the noise floor), in the EMG's units, 0 <= rest < mvc: maps to 0 (muscle_emg_mvc --rest)"),
+}
 MUSCLE_KEYS = {
     "emg_channels": ([], "source channels (none: the muscle takes constant_excitation)"),
     "emg_weights": ([], "weight of each source channel (default 1 each; a weighted sum for a muscle without its own electrode)"),
@@ -56,6 +60,7 @@ class EmgConfig:
     silence_timeout: float
     channel_names: tuple
     mvc: np.ndarray            # [channels]
+    rest: np.ndarray           # [channels]: channel value = (envelope - rest) / (mvc - rest), clamped to [0, 1]
     muscle_names: tuple
     weights: np.ndarray        # [muscles, channels]: muscle excitation = sum of weight * channel
     constant: np.ndarray       # [muscles]
@@ -68,6 +73,11 @@ class EmgConfig:
     def output_rate(self) -> float:
         """Excitation samples per second [Hz] at the nominal sample rate."""
         return self.sample_rate / self.decimation
+
+    @property
+    def span(self) -> np.ndarray:
+        """mvc - rest per channel [EMG units]: the envelope range mapped onto [0, 1] (exactly mvc at rest = 0)."""
+        return self.mvc - self.rest
 
 
 def _number(name, value, lo, hi, closed=(False, False)) -> float:
@@ -132,6 +142,12 @@ def emg_config(settings: dict, channel_names, channels: dict, muscle_names, musc
             if bad:
                 raise ParameterError(f"{group}.{name}: unknown keys {sorted(bad)}; known: {list(known)}")
     mvc = np.array([_number(f"channels.{c}.mvc", channels.get(c, {}).get("mvc", 1.0), 0.0, math.inf) for c in channel_names])
+    rest = np.array([_number(f"channels.{c}.rest", channels.get(c, {}).get("rest", 0.0), 0.0, math.inf, (True, False))
+                     for c in channel_names])
+    for c, m, r in zip(channel_names, mvc, rest):
+        if not r < m:
+            raise ParameterError(f"channels.{c}.rest = {r:g} must be below channels.{c}.mvc = {m:g} "
+                                 "(the envelope at rest maps to 0, at MVC to 1)")
     index = {c: i for i, c in enumerate(channel_names)}
     n = len(muscle_names)
     weights, constant = np.zeros((n, len(channel_names))), np.zeros(n)
@@ -154,5 +170,5 @@ def emg_config(settings: dict, channel_names, channels: dict, muscle_names, musc
         c2[m] = _number(f"{where}.c2", p["c2"], -1.0, 1.0)
         shape[m] = _number(f"{where}.shape_factor", p["shape_factor"], -3.0, 0.0, (False, True))
         delay[m] = _integer(f"{where}.electromechanical_delay", p["electromechanical_delay"], 0, MAX_DELAY)
-    return EmgConfig(channel_names=channel_names, mvc=mvc, muscle_names=muscle_names, weights=weights, constant=constant,
+    return EmgConfig(channel_names=channel_names, mvc=mvc, rest=rest, muscle_names=muscle_names, weights=weights, constant=constant,
                      c1=c1, c2=c2, shape_factor=shape, delay=delay, **s)

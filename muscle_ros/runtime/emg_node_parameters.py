@@ -34,7 +34,7 @@ def _positive(name, value):
 
 def settings_and_config(params: dict) -> tuple[dict, EmgConfig]:
     """(node settings, EmgConfig) of a nested parameter set ({rate_hz: ..., channel_names: [...],
-    channels: {c: {mvc: ...}}, muscle_names: [...], muscles: {m: {...}}, record: {path: ...}});
+    channels: {c: {mvc: ..., rest: ...}}, muscle_names: [...], muscles: {m: {...}}, record: {path: ...}});
     ParameterError names the parameter and says why."""
     flat = {k: v for k, v in params.items() if not isinstance(v, dict)}
     flat.update({f"record.{k}": v for k, v in params.get("record", {}).items()})
@@ -66,7 +66,7 @@ def snapshot(node: dict, config: EmgConfig) -> dict:
     out["record"] = {k[len("record."):]: v for k, v in node.items() if k.startswith("record.")}
     out.update({k: getattr(config, k) for k in SETTINGS})
     out["channel_names"] = list(config.channel_names)
-    out["channels"] = {c: {"mvc": float(config.mvc[i])} for i, c in enumerate(config.channel_names)}
+    out["channels"] = {c: {"mvc": float(config.mvc[i]), "rest": float(config.rest[i])} for i, c in enumerate(config.channel_names)}
     out["muscle_names"] = list(config.muscle_names)
     muscles = {}
     for m, name in enumerate(config.muscle_names):
