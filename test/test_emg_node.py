@@ -1,7 +1,7 @@
 """emg_node as a user runs it (its console script, own ROS domain): real walking EMG in as
 Float32MultiArray blocks and as JointState samples; excitation out equal to the pure chain; the
 stale rule; dead channels and muscles; malformed messages counted; the sample clock's drift and
-gaps; the recording replayed bit for bit by emg_replay."""
+gaps; the recording (with rest levels set) replayed bit for bit by emg_replay."""
 import time
 from pathlib import Path
 
@@ -17,7 +17,7 @@ from rclpy.serialization import deserialize_message
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.emg import EmgChain
 from muscle_ros.runtime.emg_node_parameters import settings_and_config
-from muscle_ros.tools.emg_replay import main as replay_main, replay
+from muscle_ros.tools.emg_replay import main as replay_main, recorded_parameters, replay
 
 DATA = Path(__file__).parent / "data" / "emg"
 EMG_NODE = node_command("emg_node", "muscle_ros.nodes.emg_node")
@@ -89,7 +89,8 @@ def values(status):
 
 
 def test_float32_blocks_excitation_equals_the_chain_and_replays_bit_for_bit(ros):
-    path, p = params(ros.tmp_path, **{"record": {"path": str(ros.tmp_path / "bag")}})
+    rest_set = {"TA": {"mvc": 150.0, "rest": 4.0}, "SO": {"mvc": 60.0, "rest": 3.0}, "GM": {"mvc": 60.0}}
+    path, p = params(ros.tmp_path, channels=rest_set, record={"path": str(ros.tmp_path / "bag")})
     ros.start_node(path, command=EMG_NODE)
     d = Driver(ros)
     d.wait_connected()
@@ -127,6 +128,8 @@ def test_float32_blocks_excitation_equals_the_chain_and_replays_bit_for_bit(ros)
     np.testing.assert_array_equal(live[-1], chain.excitation)
     if len(received) == len(blocks):
         np.testing.assert_array_equal(np.vstack([np.asarray(m.data, np.float64).reshape(-1, 3) for m in received]), x.astype(np.float32))
+    with BagReader(ros.tmp_path / "bag") as reader:  # the rest levels are in the recording's parameters
+        assert recorded_parameters(reader)[0]["channels"]["TA"] == {"mvc": 150.0, "rest": 4.0}
     r = replay(ros.tmp_path / "bag")
     assert len(r.tick_ns) > 100 and r.mismatches == 0
     assert np.any(r.excitation[:, 0] > 0.05)
