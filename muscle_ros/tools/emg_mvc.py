@@ -1,5 +1,4 @@
-"""muscle_emg_mvc: per-channel MVC and rest levels from recorded trials, written into emg_node's
-parameter file.
+"""muscle_emg_mvc: each channel's MVC and rest levels from recorded trials, into emg_node's parameters.
 
     muscle_emg_mvc --params config/emg_example.yaml --output subject01_emg.yaml TRIAL [TRIAL ...]
                    [--rest TRIAL [TRIAL ...]] [--rest-percentile P]
@@ -144,8 +143,9 @@ def main(argv=None):
     ap.add_argument("trials", nargs="*", help="CSV files or bags of MVC trials")
     ap.add_argument("--params", required=True, help="emg_node's parameter file (filters, channels)")
     ap.add_argument("--output", required=True, help="parameter file to write (may be --params)")
-    ap.add_argument("--rest", nargs="+", metavar="TRIAL", help="CSV files or bags recorded at rest: each channel's rest level")
-    ap.add_argument("--rest-percentile", type=float, default=REST_PERCENTILE,
+    ap.add_argument("--rest", nargs="+", metavar="TRIAL",
+                    help="CSV files or bags recorded at rest (after the MVC trials): each channel's rest level")
+    ap.add_argument("--rest-percentile", type=float, default=REST_PERCENTILE, metavar="P",
                     help=f"rest = this percentile of the envelope in the rest trials (default {REST_PERCENTILE:g})")
     ap.add_argument("--skip", type=float, default=0.5, help="seconds at the start of each trial not searched [s] (default 0.5)")
     ap.add_argument("--topic", help="EMG topic of a bag that is not an emg_node recording")
