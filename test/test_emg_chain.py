@@ -120,7 +120,7 @@ def test_neural_filter_step_settles_at_one_without_overshoot(c1, c2):
     assert abs(h[0] - 1) < 1e-12
     n = 5000
     out = np.zeros((n, 1))
-    _excitations(np.ones((n, 1)), cfg.rest, cfg.span, np.zeros(1, np.bool_), cfg.weights, cfg.constant,
+    _excitations(np.ones((n, 1)), cfg.scale, np.zeros(1, np.bool_), cfg.weights, cfg.constant,
                  np.column_stack([alpha, b1, b2]), cfg.shape_factor, cfg.delay, np.zeros((1, 1)), np.zeros((1, 2)), out)
     u = out[:, 0]
     assert np.all(np.diff(u) >= -1e-15)  # monotone: no overshoot, no ringing

@@ -51,11 +51,12 @@ def shape_factor(u, a):
 
 
 @jit
-def _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
-    """One excitation sample from one envelope sample per channel: normalise ((env - rest) / span,
-    span = mvc - rest) and clamp, map to muscles, delay, neural filter, shape factor; writes out
-    [muscles]; ring/u_hist carried. A division, not a product with 1/span: at rest = 0 it is
-    env / mvc bit for bit, as recordings made before rest existed were computed."""
+def _excitation_stage(env, scale, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
+    """One excitation sample from one envelope sample per channel: normalise ((env - rest) /
+    (mvc - rest), scale[c] = (rest, mvc - rest)) and clamp, map to muscles, delay, neural filter,
+    shape factor; writes out [muscles]; ring/u_hist carried. A division, not a product with a
+    reciprocal: at rest = 0 it is env / mvc bit for bit, as recordings made before rest existed
+    were computed (and one array for both keeps the kernel's arguments as they were)."""
     n_muscles, n_channels = weights.shape
     length = ring.shape[1]
     for m in range(n_muscles):
@@ -66,7 +67,7 @@ def _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, del
                 sources += 1
                 if not dead[c]:
                     alive += 1
-                    s += w * min(max((env[c] - rest[c]) / span[c], 0.0), 1.0)
+                    s += w * min(max((env[c] - scale[c, 0]) / scale[c, 1], 0.0), 1.0)
         if sources == 0:
             s = constant[m]
         s = min(max(s, 0.0), 1.0)
@@ -81,7 +82,7 @@ def _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, del
 
 @jit
 def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, counters, limits,
-         rest, span, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
+         scale, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
     """Filter the block x [samples, channels] at the EMG rate and emit an excitation row into out
     (and the envelope into env_out) every `decimation` samples; returns the number of rows written. limits = (decimation,
     adc_range, silence samples, remove_offset)."""
@@ -120,7 +121,7 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
                 fault = max(last_fault[c, 0], last_fault[c, 1])
                 dead[c] = (t - fault < silence) or (t - last_change[c] >= silence)
             pos = counters[_RING_POS]
-            _excitation_stage(env, rest, span, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
+            _excitation_stage(env, scale, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
             env_out[n_out] = env
             counters[_RING_POS] = (pos + 1) % ring.shape[1]
             counters[_LAST_OUTPUT] = t
@@ -129,10 +130,10 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
 
 
 @jit
-def _excitations(env, rest, span, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
+def _excitations(env, scale, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
     """The excitation stage over rows of envelopes (offline mode), state from zero."""
     for i in range(env.shape[0]):
-        _excitation_stage(env[i], rest, span, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
+        _excitation_stage(env[i], scale, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
 
 
 class EmgChain:
@@ -147,7 +148,7 @@ class EmgChain:
         self.lowpass = butterworth("lowpass", cfg.lowpass_frequency, cfg.lowpass_order, cfg.sample_rate)
         n_ch, n_m = len(cfg.channel_names), len(cfg.muscle_names)
         self._coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
-        self._span = cfg.span
+        self._scale = cfg.scale
         self._limits = np.array([cfg.decimation, cfg.adc_range, max(1, round(cfg.silence_timeout * cfg.sample_rate)),
                                  float(cfg.remove_offset)])
         self._z_hp = np.zeros((n_ch, self.highpass.shape[0], 2))
@@ -181,7 +182,7 @@ class EmgChain:
             self._out, self._env_out = np.zeros((2 * rows, self._out.shape[1])), np.zeros((2 * rows, self._env_out.shape[1]))
         cfg = self.config
         n = _run(x, self._offset, self.highpass, self._z_hp, self.lowpass, self._z_lp, self._last_value,
-                 self._last_change, self._last_fault, self._counters, self._limits, cfg.rest, self._span, cfg.weights,
+                 self._last_change, self._last_fault, self._counters, self._limits, self._scale, cfg.weights,
                  cfg.constant, self._coef, cfg.shape_factor, cfg.delay, self._ring, self._u_hist, self.envelope,
                  self._dead, self._out, self._env_out)
         if n:
@@ -244,7 +245,7 @@ def offline_excitation(x, config: EmgConfig, padding: str = "scipy") -> np.ndarr
     n_m = len(cfg.muscle_names)
     out = np.zeros((env.shape[0], n_m))
     coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
-    _excitations(env, cfg.rest, cfg.span, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
+    _excitations(env, cfg.scale, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
                  cfg.delay, np.zeros((n_m, int(cfg.delay.max()) + 1)), np.zeros((n_m, 2)), out)
     return out
 

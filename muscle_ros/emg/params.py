@@ -75,9 +75,10 @@ class EmgConfig:
         return self.sample_rate / self.decimation
 
     @property
-    def span(self) -> np.ndarray:
-        """mvc - rest per channel [EMG units]: the envelope range mapped onto [0, 1] (exactly mvc at rest = 0)."""
-        return self.mvc - self.rest
+    def scale(self) -> np.ndarray:
+        """[channels, 2]: (rest, mvc - rest) per channel [EMG units], the normalisation's offset and
+        the envelope range mapped onto [0, 1] (exactly mvc at rest = 0)."""
+        return np.ascontiguousarray(np.column_stack([self.rest, self.mvc - self.rest]))
 
 
 def _number(name, value, lo, hi, closed=(False, False)) -> float:
