@@ -8,7 +8,7 @@ import pytest
 from scipy import signal
 
 from muscle_ros.core import ParameterError
-from muscle_ros.emg.chain import _excitations
+from muscle_ros.emg.chain import _excitations, muscle_coefficients, source_lists
 from muscle_ros.emg import NONFINITE, SATURATED, SILENT, EmgChain, emg_config, neural_coefficients, offline_envelope, offline_excitation, shape_factor
 
 DATA = Path(__file__).parent / "data" / "emg"
@@ -120,8 +120,8 @@ def test_neural_filter_step_settles_at_one_without_overshoot(c1, c2):
     assert abs(h[0] - 1) < 1e-12
     n = 5000
     out = np.zeros((n, 1))
-    _excitations(np.ones((n, 1)), cfg.scale, np.zeros(1, np.bool_), cfg.weights, cfg.constant,
-                 np.column_stack([alpha, b1, b2]), cfg.shape_factor, cfg.delay, np.zeros((1, 1)), np.zeros((1, 2)), out)
+    _excitations(np.ones((n, 1)), cfg.scale, np.zeros(1, np.bool_), *source_lists(cfg.weights), muscle_coefficients(cfg),
+                 cfg.delay, np.zeros((1, 1)), np.zeros((1, 2)), out)
     u = out[:, 0]
     assert np.all(np.diff(u) >= -1e-15)  # monotone: no overshoot, no ringing
     assert u.max() <= 1 + 1e-12

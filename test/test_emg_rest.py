@@ -104,6 +104,38 @@ def test_rest_zero_is_envelope_over_mvc_bit_for_bit():
     assert np.any((env * (1.0 / mvc) != env / mvc) & inside)  # the test can tell a reciprocal from a division
 
 
+def test_weighted_sums_add_in_channel_order_bit_for_bit():
+    """Muscles of several sources (random weights, some channels shared, one muscle constant):
+    the chain's excitation equals, bit for bit, Python's float sum over the channels in their
+    order of w * clip((env - rest) / (mvc - rest)), clamped (the sum the chain did before each
+    muscle visited only its own sources, and the order recordings were made with)."""
+    rng = np.random.default_rng(5)
+    names = [f"c{i}" for i in range(7)]
+    mvc, rest = rng.uniform(20.0, 40.0, 7), rng.uniform(0.0, 6.0, 7)
+    rest[2] = 0.0
+    muscles = {}
+    for m in range(5):
+        chosen = sorted(rng.choice(7, size=int(rng.integers(1, 5)), replace=False))
+        muscles[f"m{m}"] = {"emg_channels": [names[c] for c in chosen[::-1]],  # listed out of order
+                            "emg_weights": [float(w) for w in rng.uniform(0.1, 0.9, len(chosen))]}
+    muscles["m5"] = {"constant_excitation": 0.25}
+    cfg = emg_config({"decimation": 2}, names, {c: {"mvc": float(a), "rest": float(b)} for c, a, b in zip(names, mvc, rest)},
+                     list(muscles), muscles)
+    chain = EmgChain(cfg)
+    out = chain.process(rng.normal(size=(3000, 7)) * 25).copy()
+    env = chain.envelopes.copy()
+    expected = np.zeros_like(out)
+    for i, row in enumerate(env):
+        for m in range(len(muscles)):
+            s = 0.0
+            for c in range(7):
+                if cfg.weights[m, c] > 0:
+                    s += float(cfg.weights[m, c]) * min(max((float(row[c]) - rest[c]) / (mvc[c] - rest[c]), 0.0), 1.0)
+            expected[i, m] = min(max(s, 0.0), 1.0) if cfg.weights[m].any() else 0.25
+    np.testing.assert_array_equal(out, expected)
+    assert np.mean((expected[:, :5] > 0) & (expected[:, :5] < 1)) > 0.3
+
+
 def test_old_recording_without_rest_replays_bit_for_bit(capsys):
     """test/data/emg/golden_recording was recorded by emg_node before rest existed (README there)."""
     with BagReader(OLD_RECORDING) as reader:

@@ -33,6 +33,8 @@ NONFINITE, SATURATED, SILENT = 1, 2, 4
 NEVER = -(1 << 62)
 # counters[] slots
 _TOTAL, _PHASE, _OFFSET_SET, _RING_POS, _LAST_OUTPUT = range(5)
+# muscle_coefficients() columns
+_ALPHA, _BETA1, _BETA2, _SHAPE, _CONSTANT = range(5)
 
 
 def neural_coefficients(c1, c2):
@@ -50,39 +52,54 @@ def shape_factor(u, a):
     return np.expm1(a * u) / np.expm1(a)
 
 
+def muscle_coefficients(config: EmgConfig) -> np.ndarray:
+    """[muscles, 5]: each muscle's neural filter (alpha, beta1, beta2), shape factor A and constant
+    excitation, as the kernel reads them."""
+    cfg = config
+    return np.ascontiguousarray(np.column_stack([*neural_coefficients(cfg.c1, cfg.c2), cfg.shape_factor, cfg.constant]))
+
+
+def source_lists(weights):
+    """The channel-to-muscle map [muscles, channels] as per-muscle lists: muscle m's sources are
+    channel[start[m]:start[m + 1]] with weight[...] (the weights > 0, in channel order, so a sum over
+    them adds in the order of a sum over the row)."""
+    m, c = np.nonzero(weights > 0)
+    start = np.searchsorted(m, np.arange(weights.shape[0] + 1))
+    return start.astype(np.int64), c.astype(np.int64), np.ascontiguousarray(weights[m, c])
+
+
 @jit
-def _excitation_stage(env, scale, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out):
+def _excitation_stage(env, scale, dead, start, channel, weight, coef, delay, ring, pos, u_hist, out):
     """One excitation sample from one envelope sample per channel: normalise ((env - rest) /
     (mvc - rest), scale[c] = (rest, mvc - rest)) and clamp, map to muscles, delay, neural filter,
-    shape factor; writes out [muscles]; ring/u_hist carried. A division, not a product with a
-    reciprocal: at rest = 0 it is env / mvc bit for bit, as recordings made before rest existed
-    were computed (and one array for both keeps the kernel's arguments as they were)."""
-    n_muscles, n_channels = weights.shape
+    shape factor (coef: muscle_coefficients); writes out [muscles]; ring/u_hist carried. Each
+    muscle visits only its sources
+    (source_lists). A division, not a product with a reciprocal: at rest = 0 it is env / mvc bit
+    for bit, as recordings made before rest existed were computed."""
     length = ring.shape[1]
-    for m in range(n_muscles):
-        s, sources, alive = 0.0, 0, 0
-        for c in range(n_channels):
-            w = weights[m, c]
-            if w > 0.0:
-                sources += 1
-                if not dead[c]:
-                    alive += 1
-                    s += w * min(max((env[c] - scale[c, 0]) / scale[c, 1], 0.0), 1.0)
+    for m in range(coef.shape[0]):
+        s, alive = 0.0, 0
+        sources = start[m + 1] - start[m]
+        for k in range(start[m], start[m + 1]):
+            c = channel[k]
+            if not dead[c]:
+                alive += 1
+                s += weight[k] * min(max((env[c] - scale[c, 0]) / scale[c, 1], 0.0), 1.0)
         if sources == 0:
-            s = constant[m]
+            s = coef[m, _CONSTANT]
         s = min(max(s, 0.0), 1.0)
         ring[m, pos] = s
         e_d = ring[m, (pos - delay[m]) % length]
-        u = coef[m, 0] * e_d - coef[m, 1] * u_hist[m, 0] - coef[m, 2] * u_hist[m, 1]
+        u = coef[m, _ALPHA] * e_d - coef[m, _BETA1] * u_hist[m, 0] - coef[m, _BETA2] * u_hist[m, 1]
         u_hist[m, 1] = u_hist[m, 0]
         u_hist[m, 0] = u
-        v = shape_factor(min(max(u, 0.0), 1.0), shape[m])
+        v = shape_factor(min(max(u, 0.0), 1.0), coef[m, _SHAPE])
         out[m] = 0.0 if sources > 0 and alive == 0 else v
 
 
 @jit
 def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, counters, limits,
-         scale, weights, constant, coef, shape, delay, ring, u_hist, env, dead, out, env_out):
+         scale, start, channel, weight, coef, delay, ring, u_hist, env, dead, out, env_out):
     """Filter the block x [samples, channels] at the EMG rate and emit an excitation row into out
     (and the envelope into env_out) every `decimation` samples; returns the number of rows written. limits = (decimation,
     adc_range, silence samples, remove_offset)."""
@@ -121,7 +138,7 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
                 fault = max(last_fault[c, 0], last_fault[c, 1])
                 dead[c] = (t - fault < silence) or (t - last_change[c] >= silence)
             pos = counters[_RING_POS]
-            _excitation_stage(env, scale, dead, weights, constant, coef, shape, delay, ring, pos, u_hist, out[n_out])
+            _excitation_stage(env, scale, dead, start, channel, weight, coef, delay, ring, pos, u_hist, out[n_out])
             env_out[n_out] = env
             counters[_RING_POS] = (pos + 1) % ring.shape[1]
             counters[_LAST_OUTPUT] = t
@@ -130,10 +147,10 @@ def _run(x, offset, hp, z_hp, lp, z_lp, last_value, last_change, last_fault, cou
 
 
 @jit
-def _excitations(env, scale, dead, weights, constant, coef, shape, delay, ring, u_hist, out):
+def _excitations(env, scale, dead, start, channel, weight, coef, delay, ring, u_hist, out):
     """The excitation stage over rows of envelopes (offline mode), state from zero."""
     for i in range(env.shape[0]):
-        _excitation_stage(env[i], scale, dead, weights, constant, coef, shape, delay, ring, i % ring.shape[1], u_hist, out[i])
+        _excitation_stage(env[i], scale, dead, start, channel, weight, coef, delay, ring, i % ring.shape[1], u_hist, out[i])
 
 
 class EmgChain:
@@ -147,8 +164,9 @@ class EmgChain:
         self.highpass = butterworth("highpass", cfg.highpass_frequency, cfg.highpass_order, cfg.sample_rate)
         self.lowpass = butterworth("lowpass", cfg.lowpass_frequency, cfg.lowpass_order, cfg.sample_rate)
         n_ch, n_m = len(cfg.channel_names), len(cfg.muscle_names)
-        self._coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
+        self._coef = muscle_coefficients(cfg)
         self._scale = cfg.scale
+        self._sources = source_lists(cfg.weights)
         self._limits = np.array([cfg.decimation, cfg.adc_range, max(1, round(cfg.silence_timeout * cfg.sample_rate)),
                                  float(cfg.remove_offset)])
         self._z_hp = np.zeros((n_ch, self.highpass.shape[0], 2))
@@ -182,8 +200,8 @@ class EmgChain:
             self._out, self._env_out = np.zeros((2 * rows, self._out.shape[1])), np.zeros((2 * rows, self._env_out.shape[1]))
         cfg = self.config
         n = _run(x, self._offset, self.highpass, self._z_hp, self.lowpass, self._z_lp, self._last_value,
-                 self._last_change, self._last_fault, self._counters, self._limits, self._scale, cfg.weights,
-                 cfg.constant, self._coef, cfg.shape_factor, cfg.delay, self._ring, self._u_hist, self.envelope,
+                 self._last_change, self._last_fault, self._counters, self._limits, self._scale, *self._sources,
+                 self._coef, cfg.delay, self._ring, self._u_hist, self.envelope,
                  self._dead, self._out, self._env_out)
         if n:
             self.excitation[:] = self._out[n - 1]
@@ -244,8 +262,7 @@ def offline_excitation(x, config: EmgConfig, padding: str = "scipy") -> np.ndarr
     env = np.ascontiguousarray(offline_envelope(x, cfg, padding)[cfg.decimation - 1:: cfg.decimation])
     n_m = len(cfg.muscle_names)
     out = np.zeros((env.shape[0], n_m))
-    coef = np.ascontiguousarray(np.column_stack(neural_coefficients(cfg.c1, cfg.c2)))
-    _excitations(env, cfg.scale, np.zeros(env.shape[1], np.bool_), cfg.weights, cfg.constant, coef, cfg.shape_factor,
+    _excitations(env, cfg.scale, np.zeros(env.shape[1], np.bool_), *source_lists(cfg.weights), muscle_coefficients(cfg),
                  cfg.delay, np.zeros((n_m, int(cfg.delay.max()) + 1)), np.zeros((n_m, 2)), out)
     return out
 
