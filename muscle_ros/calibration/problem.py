@@ -1,7 +1,7 @@
 """The calibration problem: calibrated parameters, and CEINMS's objective evaluated for a whole
 population at once through one MuscleBank of P candidates x N muscles (activation mode).
 
-Calibrated values (CEINMS-RT's defaults, `default_specs`):
+Calibrated values (CEINMS-RT's defaults; which ones and their ranges: setup.py):
 - strength coefficient per group of muscles, 0.5-1.5: max_isometric_force = strength x F_o;
 - shape factor A per muscle in (-3, 0) (activation.shape);
 - tendon_slack_length per muscle, x (1 +- 5 %); optimal_fiber_length per muscle, x (1 +- 2.5 %);
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import MuscleBank, validate_muscle
+from ..core.kernel import FIBER_LENGTH, FORCE, PENNATION
 from . import activation
 from .trials import MAX_DELAY, Window
 
@@ -31,6 +32,7 @@ W_FIBRE = 10.0
 FIBRE_RANGE = 0.5  # normalised fibre lengths within 1 +- this are free
 W_SLACK = 10.0
 KINDS = ("strength", "shape_factor", "tendon_slack_length", "optimal_fiber_length", "delay")
+START = {"strength": 1.0, "shape_factor": -0.5, "tendon_slack_length": 1.0, "optimal_fiber_length": 1.0, "delay": 0.1}  # uncalibrated
 
 
 @dataclass(frozen=True)
@@ -46,16 +48,6 @@ class Spec:
     @property
     def name(self) -> str:
         return f"{self.kind}.{self.target}" if self.target else self.kind
-
-
-def default_specs(muscles, groups: dict, delay=(0.0, 0.25, 0.1)) -> list[Spec]:
-    """CEINMS-RT's default calibration set (strength per group, shape, slack, fibre length, one delay)."""
-    specs = [Spec("strength", g, 0.5, 1.5, 1.0) for g in groups]
-    specs += [Spec("shape_factor", m, -2.999, -0.001, -0.5) for m in muscles]
-    specs += [Spec("tendon_slack_length", m, 0.95, 1.05, 1.0) for m in muscles]
-    specs += [Spec("optimal_fiber_length", m, 0.975, 1.025, 1.0) for m in muscles]
-    specs.append(Spec("delay", "", *delay))
-    return specs
 
 
 class Problem:
@@ -79,8 +71,7 @@ class Problem:
     def values(self, x: np.ndarray) -> dict:
         """Per-muscle arrays of one candidate: strength, shape_factor, slack and fibre factors, and the delay."""
         n = len(self.muscles)
-        out = {"strength": np.ones(n), "shape_factor": np.zeros(n), "tendon_slack_length": np.ones(n),
-               "optimal_fiber_length": np.ones(n), "delay": 0.0}
+        out = {k: (v if k == "delay" else np.full(n, v)) for k, v in START.items()}  # what no spec calibrates
         for s, targets, v in zip(self.specs, self._targets, np.clip(x, self.lower, self.upper)):
             if s.kind == "delay":
                 out["delay"] = float(v)
@@ -113,16 +104,12 @@ class Problem:
         a = activation.shape(u, np.array([v["shape_factor"] for v in values])[:, :, None])  # P x N x frames
         bank = MuscleBank(bank_muscles, input_mode="activation", max_step=w.dt)
         frames = w.frames.size
-        force = np.empty((frames, p_count * n))
-        fibre = np.empty_like(force)
-        tendon = np.empty_like(force)
         lmt_all, vmt_all = np.tile(w.lmt, (1, p_count)), np.tile(w.vmt, (1, p_count))
-        drive = a.reshape(p_count * n, frames)
-        for k in range(frames):
-            out = bank.step(w.dt, drive[:, k], lmt_all[k], vmt_all[k])
-            force[k] = out.tendon_force
-            fibre[k] = out.fiber_length
-            tendon[k] = lmt_all[k] - out.fiber_length * np.cos(out.pennation_angle)
+        drive = a.reshape(p_count * n, frames).T
+        bank.reset(lmt_all[0], vmt_all[0], drive[0])  # at equilibrium at the window's first frame
+        out, _ = bank.run(w.dt, drive, lmt_all, vmt_all)
+        force, fibre = out[:, FORCE], out[:, FIBER_LENGTH]
+        tendon = lmt_all - fibre * np.cos(out[:, PENNATION])
         force = force.reshape(frames, p_count, n).transpose(1, 0, 2)
         torque = np.einsum("kmd,pkm->pkd", w.moment_arms, force)
         lo = np.array([[bank_muscles[f"{m}#{p}"]["optimal_fiber_length"] for m in self.muscles] for p in range(p_count)])
