@@ -268,9 +268,9 @@ def test_rest_not_below_mvc_is_refused_naming_the_channel(tmp_path, capsys):
     # Rest only, against the parameter file's mvc (default 1.0: far below a µV floor).
     assert mvc_main(["--rest", str(rest), "--params", str(write_params(tmp_path)), "--output", str(out)]) == 2
     assert "channel TA: rest = " in capsys.readouterr().err and not out.exists()
-    # Neither MVC nor rest trials; a percentile outside [0, 100].
+    # Neither MVC nor rest trials; a percentile outside [0, 50) (a floor, as the calibration's).
     with pytest.raises(SystemExit):
         mvc_main(["--params", str(write_params(tmp_path)), "--output", str(out)])
     with pytest.raises(SystemExit):
-        mvc_main(["--rest", str(rest), "--rest-percentile", "101", "--params", str(write_params(tmp_path)), "--output", str(out)])
-    assert "outside [0, 100]" in capsys.readouterr().err
+        mvc_main(["--rest", str(rest), "--rest-percentile", "50", "--params", str(write_params(tmp_path)), "--output", str(out)])
+    assert "outside [0, 50)" in capsys.readouterr().err

@@ -153,8 +153,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if not args.trials and not args.rest:
         ap.error("give MVC trials, --rest trials, or both")
-    if not 0.0 <= args.rest_percentile <= 100.0:
-        ap.error(f"--rest-percentile {args.rest_percentile:g} is outside [0, 100]")
+    if not 0.0 <= args.rest_percentile < 50.0:  # a floor, as the calibration's rest percentile
+        ap.error(f"--rest-percentile {args.rest_percentile:g} is outside [0, 50)")
     try:
         doc = yaml.safe_load(Path(args.params).read_text())
         node_key = next(k for k, v in doc.items() if isinstance(v, dict) and "ros__parameters" in v)
