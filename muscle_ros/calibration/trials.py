@@ -3,8 +3,9 @@
 A trial directory holds `ik.sto` (coordinates, degrees or radians as its header says), `id.sto`
 (joint moments, N m, columns `<dof>_moment`) and `emgFilt.sto` (normalised EMG envelopes, one
 column per channel), sampled together. The geometry (L^MT and moment arms of the muscles about the
-DoFs at each IK frame) comes from `geometry.npz` in the trial directory (made by OpenSim,
-opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
+DoFs at each IK frame) comes from a fitted geometry file when one is given (geometry_trial.py,
+evaluated at ik.sto's coordinates), else from `geometry.npz` in the trial directory (made by
+OpenSim, opensim_geometry.py) or, given --model, is computed by OpenSim and cached there.
 
 EMG rest level: each channel's envelope sits on a floor (noise, a baseline the envelope never drops
 below; walk45's soleus rests at 0.062 where walk36's rests at 0.001). With rest_percentile P, a
@@ -20,13 +21,13 @@ calibrated parameters), and dL^MT/dt is the central difference of L^MT.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.signal import butter, filtfilt
 
-from . import activation, opensim_geometry
+from . import activation, geometry_trial, opensim_geometry
 from .storage import StorageError, check_rate, read_storage
 
 REST_PERCENTILE = 1.0  # [%] default rest level of a channel: its 1st percentile over the trial
@@ -50,6 +51,7 @@ class Trial:
     moment_arms: np.ndarray  # frames x muscles x dofs [m]
     torque: np.ndarray  # frames x dofs [N m], ID low-passed
     rest: dict  # {EMG channel: rest level subtracted (normalised units)}; empty: envelopes as given
+    geometry_notes: dict = field(default_factory=dict)  # from a geometry file: clamped frames, defaulted coordinates
 
 
 @dataclass
@@ -83,12 +85,17 @@ def without_rest(envelopes: dict, percentile: float | None) -> tuple[dict, dict]
 
 
 def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float = -0.5, c2: float = -0.5,
-               rest_percentile: float | None = REST_PERCENTILE) -> Trial:
-    """A trial directory; channels: {muscle: (EMG column, ...)}. StorageError on bad files."""
+               rest_percentile: float | None = REST_PERCENTILE, geometry=None) -> Trial:
+    """A trial directory; channels: {muscle: (EMG column, ...)}; geometry: a Geometry for the
+    muscles (geometry_trial.load), which takes precedence over model and the cache. StorageError on bad files."""
     directory = Path(directory)
     emg, inverse = read_storage(directory / "emgFilt.sto"), read_storage(directory / "id.sto")
     cache = directory / "geometry.npz"
-    if model is not None:
+    notes = {}
+    if geometry is not None:
+        geometry = geometry_trial.evaluate(geometry, read_storage(directory / "ik.sto"), list(muscles), list(dofs))
+        notes = {k: geometry[k] for k in ("clamped_frames", "defaulted_coordinates", "unused_coordinates")}
+    elif model is not None:
         geometry = opensim_geometry.cached(model, directory / "ik.sto", list(muscles), list(dofs), cache)
     elif cache.exists():
         with np.load(cache) as f:
@@ -96,7 +103,7 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
                 raise StorageError(f"{cache}: made for muscles {list(f['muscles'])} and DoFs {list(f['dofs'])}; give --model to recompute")
             geometry = {k: f[k] for k in ("time", "lmt", "moment_arms")}
     else:
-        raise StorageError(f"{directory}: no geometry.npz; give --model MODEL.osim to compute it with OpenSim")
+        raise StorageError(f"{directory}: no geometry.npz; give --geometry FILE.npz (a fitted geometry) or --model MODEL.osim (OpenSim computes it)")
     time = geometry["time"]
     dt = check_rate(time, str(directory / "ik.sto"))
     for s in (emg, inverse):
@@ -108,7 +115,7 @@ def load_trial(directory, muscles, channels: dict, dofs, model=None, c1: float =
     torque = lowpass(np.stack([inverse.column(f"{d}_moment") for d in dofs], axis=1), dt)
     lmt = lowpass(geometry["lmt"], dt)  # the kinematics filtered as the kinetics are
     return Trial(directory.name, dt, time, activation.neural_filter(e, c1, c2), lmt, np.gradient(lmt, dt, axis=0),
-                 lowpass(geometry["moment_arms"], dt), torque, rest)
+                 lowpass(geometry["moment_arms"], dt), torque, rest, notes)
 
 
 def window(trial: Trial, start: float | None = None, end: float | None = None) -> Window:
