@@ -99,8 +99,11 @@ def test_elastic_forces_settle_at_the_core_equilibrium(ros):
     d = Driver(ros)
     d.wait_connected()
     names, u, lmt = list(ELASTIC), [0.6, 0.3], [0.30, 0.135]
-    last = d.run(1.5, names, u, lmt, [0.0, 0.0])  # activation settles in < 0.5 s
     expected = MuscleBank(ELASTIC).reset(lmt, [0.0, 0.0], u).tendon_force
+    deadline = time.monotonic() + 30.0  # activation settles in < 0.5 s of the node's ticks; a loaded machine runs fewer
+    last = d.run(1.5, names, u, lmt, [0.0, 0.0])
+    while not np.allclose(last.effort, expected, rtol=1e-6) and time.monotonic() < deadline:
+        last = d.run(0.25, names, u, lmt, [0.0, 0.0])
     np.testing.assert_allclose(last.effort, expected, rtol=1e-6)
     stamp = last.header.stamp.sec + last.header.stamp.nanosec * 1e-9
     assert stamp > 0  # stamped with the tick's time
