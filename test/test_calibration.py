@@ -1,6 +1,7 @@
 """Calibration (muscle_ros/calibration, muscle_calibrate) on CEINMS-RT's LowerLimbModel trials
 (test/data/ceinms, Apache-2.0, see its PROVENANCE.md)."""
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -179,6 +180,9 @@ def test_seeded_calibration_equal_on_a_cluster_with_a_killed_worker(problem, wal
     try:
         with TaskEngine(scheduler=cluster.scheduler_file, progress=False) as engine:
             result = _optimise(engine, problem, windows, progress=kill_after_first_generation)
+            deadline = time.monotonic() + 30.0  # the scheduler may learn of the death after the run (heartbeat)
+            while engine.worker_count() != 1 and time.monotonic() < deadline:
+                time.sleep(0.1)
             assert killed and engine.worker_count() == 1
     finally:
         cluster.close()
