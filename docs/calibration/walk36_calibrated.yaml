@@ -1,5 +1,5 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-15T05:17:07+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 60 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-# Objective 1.73624 after 960 evaluations (cma, seed 1); activation delay 0.1715 s and shape factors in walk36_calibrated.provenance.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-15T08:11:35+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
+# Objective 1.15067 after 4800 evaluations (cma, seed 1); activation delay 0.1717 s and shape factors in walk36_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:
     rate_hz: 1000.0
@@ -18,11 +18,11 @@ muscle_node:
     - bifemsh_r
     muscles:
       tib_ant_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 818.4673315454176
-        optimal_fiber_length: 0.09781841353977595
-        tendon_slack_length: 0.21977057520045434
+        max_isometric_force: 453.05715309624986
+        optimal_fiber_length: 0.09680871741599643
+        tendon_slack_length: 0.22248648400305748
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -37,11 +37,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       soleus_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 4732.37977847745
-        optimal_fiber_length: 0.05121904820420588
-        tendon_slack_length: 0.2587021908284387
+        max_isometric_force: 4632.877060705639
+        optimal_fiber_length: 0.0499441874832865
+        tendon_slack_length: 0.26245470845355373
         pennation_angle_at_optimal: 0.43633231
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -56,11 +56,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       med_gas_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 985.0294418707009
-        optimal_fiber_length: 0.059419129970306954
-        tendon_slack_length: 0.37127183365446526
+        max_isometric_force: 1156.8976287703142
+        optimal_fiber_length: 0.058547576077570475
+        tendon_slack_length: 0.3977003486048169
         pennation_angle_at_optimal: 0.29670597
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -75,11 +75,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       lat_gas_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 431.8197103964626
-        optimal_fiber_length: 0.06362965812636084
-        tendon_slack_length: 0.36295172902833167
+        max_isometric_force: 507.16372301034954
+        optimal_fiber_length: 0.062440444045529064
+        tendon_slack_length: 0.36100129568367906
         pennation_angle_at_optimal: 0.13962634
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -94,11 +94,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       rect_fem_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 1095.2569195496421
-        optimal_fiber_length: 0.11683855640495969
-        tendon_slack_length: 0.3178451544426407
+        max_isometric_force: 1150.7724983892504
+        optimal_fiber_length: 0.1112220792234189
+        tendon_slack_length: 0.3130624137982492
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -113,11 +113,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       vas_med_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 664.324736746267
-        optimal_fiber_length: 0.08950532863494769
-        tendon_slack_length: 0.12078307811011557
+        max_isometric_force: 647.8554780839837
+        optimal_fiber_length: 0.08995118794847193
+        tendon_slack_length: 0.1322442071415362
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -132,11 +132,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       vas_int_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 700.7753212199804
-        optimal_fiber_length: 0.08818689393332092
-        tendon_slack_length: 0.13290198492326868
+        max_isometric_force: 683.4024169896736
+        optimal_fiber_length: 0.08913030401057384
+        tendon_slack_length: 0.140972907749209
         pennation_angle_at_optimal: 0.05235988
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -151,11 +151,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       vas_lat_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 960.5499091594016
-        optimal_fiber_length: 0.08392913206063642
-        tendon_slack_length: 0.15843080917846408
+        max_isometric_force: 936.7369393316333
+        optimal_fiber_length: 0.08211925010882984
+        tendon_slack_length: 0.1648353822124058
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -170,11 +170,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       bifemlh_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 580.8559403362158
-        optimal_fiber_length: 0.10858371622273291
-        tendon_slack_length: 0.3395682086726669
+        max_isometric_force: 784.5398504986957
+        optimal_fiber_length: 0.10965277920584457
+        tendon_slack_length: 0.3097011918940072
         pennation_angle_at_optimal: 0.0
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -189,11 +189,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       semimem_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 834.9804142333101
-        optimal_fiber_length: 0.08149001353313545
-        tendon_slack_length: 0.355091491723348
+        max_isometric_force: 1127.776035091875
+        optimal_fiber_length: 0.07970141000068118
+        tendon_slack_length: 0.3567134096185875
         pennation_angle_at_optimal: 0.26179939
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -208,11 +208,11 @@ muscle_node:
         flen: 1.8
         fv_linear_extrap_threshold: 0.95
       bifemsh_r:
-        model: 2b
+        model: 3b
         curves: thelen2003
-        max_isometric_force: 521.2144821766935
-        optimal_fiber_length: 0.17589346815094048
-        tendon_slack_length: 0.08708763255226547
+        max_isometric_force: 703.9844194207046
+        optimal_fiber_length: 0.17629784026500134
+        tendon_slack_length: 0.09032676733270376
         pennation_angle_at_optimal: 0.40142573
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
