@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import butter, filtfilt
 
+from ..emg.params import valid_rest_percentile
 from . import activation, geometry_trial, opensim_geometry
 from .storage import StorageError, check_rate, read_storage
 
@@ -75,7 +76,7 @@ def without_rest(envelopes: dict, percentile: float | None) -> tuple[dict, dict]
     """({channel: envelope with its rest level removed}, {channel: rest level}) (module docstring)."""
     if percentile is None:
         return envelopes, {}
-    if not 0.0 <= percentile < 50.0:
+    if not valid_rest_percentile(percentile):
         raise ValueError(f"rest percentile {percentile!r} must lie in [0, 50)")
     rest = {c: max(float(np.percentile(e, percentile)), 0.0) for c, e in envelopes.items()}  # an undershoot is no floor
     bad = [c for c, r in rest.items() if not r < 1.0]

@@ -46,6 +46,12 @@ MAX_ORDER = 8
 MAX_DELAY = 1000
 
 
+def valid_rest_percentile(p: float) -> bool:
+    """A rest level is a low percentile of the envelope, a floor below its median: p in [0, 50)
+    (muscle_emg_mvc --rest-percentile, muscle_calibrate --emg-rest)."""
+    return 0.0 <= p < 50.0
+
+
 @dataclass(frozen=True)
 class EmgConfig:
     """The chain's validated parameters (arrays per channel and per muscle, in their orders)."""

@@ -49,6 +49,7 @@ from muscle_ros.calibration.setup import DEFAULT, load_setup
 from muscle_ros.calibration.storage import StorageError
 from muscle_ros.core import ParameterError
 from muscle_ros.distributed import TaskEngine, TaskError
+from muscle_ros.emg.params import valid_rest_percentile
 from muscle_ros.bag.recording import params_yaml
 from muscle_ros.tools.replay import ReplayError, read_parameters
 
@@ -168,7 +169,7 @@ def rest_percentile(text: str):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a percentile or 'none'") from None
-    if not 0.0 <= value < 50.0:
+    if not valid_rest_percentile(value):
         raise argparse.ArgumentTypeError(f"{text!r} must lie in [0, 50)")
     return value
 

@@ -26,6 +26,7 @@ import yaml
 from muscle_ros.bag.reader import BagError, BagReader
 from muscle_ros.core.params import ParameterError
 from muscle_ros.emg.engine import EmgEngine
+from muscle_ros.emg.params import valid_rest_percentile
 from muscle_ros.bag.emg_messages import feed
 from muscle_ros.runtime.emg_node_parameters import settings_and_config
 from muscle_ros.tools.emg_replay import EMG_ROLE, recorded_parameters
@@ -153,7 +154,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if not args.trials and not args.rest:
         ap.error("give MVC trials, --rest trials, or both")
-    if not 0.0 <= args.rest_percentile < 50.0:  # a floor, as the calibration's rest percentile
+    if not valid_rest_percentile(args.rest_percentile):
         ap.error(f"--rest-percentile {args.rest_percentile:g} is outside [0, 50)")
     try:
         doc = yaml.safe_load(Path(args.params).read_text())
