@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """muscle_node in a tracking mode against the same node in open loop: CPU, rate and residual at 1 kHz.
 
-    python bench/bench_node_tracking.py [--mode hybrid] [--one-tick-ahead] [--duration 10] [--repeats 3]
+    python bench/bench_node_tracking.py [--mode hybrid] [--one-tick-ahead] [--solve-every 1] [--duration 10]
+                                        [--repeats 3]
 
 The node (its console entry point) runs the 43 right-leg muscles of gait2392
 (config/ceinms_gait2392_right_leg.yaml) in joint space over 5 DoFs
@@ -78,7 +79,7 @@ def publish(duration: float) -> None:
     rclpy.shutdown()
 
 
-def run(mode: str, duration: float, tmp: Path, one_tick_ahead: bool = False) -> dict:
+def run(mode: str, duration: float, tmp: Path, one_tick_ahead: bool = False, solve_every: int = 1) -> dict:
     """One run of the node in `mode`: its CPU, the output rate and its last tracking status."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
@@ -93,7 +94,7 @@ def run(mode: str, duration: float, tmp: Path, one_tick_ahead: bool = False) -> 
         "input_timeout": 0.1,
         "mode": mode,
         "geometry": {"file": str(GEOMETRY)},
-        "tracking": {"predicted_muscles": predicted, "one_tick_ahead": one_tick_ahead},
+        "tracking": {"predicted_muscles": predicted, "one_tick_ahead": one_tick_ahead, "solve_every": solve_every},
     }
     overrides.write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": node_params}}))
     env = {**os.environ, "ROS_DOMAIN_ID": str(DOMAIN), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
@@ -142,7 +143,7 @@ def run(mode: str, duration: float, tmp: Path, one_tick_ahead: bool = False) -> 
     out = {"mode": mode, "cpu_percent": cpu, "outputs_hz": (len(forces) - first) / (wall1 - wall0)}
     if tracking:
         last = tracking[-1]
-        out.update({k: float(last[k]) for k in ("solved_ticks", "fallback_ticks", "residual_rms")})
+        out.update({k: float(last[k]) for k in ("solved_ticks", "held_ticks", "fallback_ticks", "residual_rms")})
     return out
 
 
@@ -154,6 +155,7 @@ def main(argv=None) -> int:
         action="store_true",
         help="tracking.one_tick_ahead: solve past the activation dynamics",
     )
+    p.add_argument("--solve-every", type=int, default=1, help="tracking.solve_every: solve one tick in this many")
     p.add_argument("--duration", type=float, default=10.0, help="measured seconds per run")
     p.add_argument("--repeats", type=int, default=3, help="tracking/open-loop pairs, alternating")
     p.add_argument("--publish", type=float, help=argparse.SUPPRESS)  # the input process
@@ -167,7 +169,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(args.repeats):
             for mode in rows:
-                rows[mode].append(run(mode, args.duration, Path(tmp), args.one_tick_ahead))
+                rows[mode].append(run(mode, args.duration, Path(tmp), args.one_tick_ahead, args.solve_every))
     load_after = os.getloadavg()
 
     def median(mode, key):
@@ -185,12 +187,13 @@ def main(argv=None) -> int:
         print(f"| {label} | {a:.1f} | {b:.1f} | {a - b:+.1f} |")
     print(
         f"\n{args.mode}, last status period: {median(args.mode, 'solved_ticks'):.0f} ticks solved, "
-        f"{median(args.mode, 'fallback_ticks'):.0f} fallen back, residual RMS "
-        f"{median(args.mode, 'residual_rms'):.2f} N m"
+        f"{median(args.mode, 'held_ticks'):.0f} held, {median(args.mode, 'fallback_ticks'):.0f} fallen back, "
+        f"residual RMS {median(args.mode, 'residual_rms'):.2f} N m"
     )
     print(
         f"reproduce: python bench/bench_node_tracking.py --mode {args.mode} "
-        f"{'--one-tick-ahead ' if args.one_tick_ahead else ''}--duration {args.duration:g} "
+        f"{'--one-tick-ahead ' if args.one_tick_ahead else ''}--solve-every {args.solve_every} "
+        f"--duration {args.duration:g} "
         f"--repeats {args.repeats}"
     )
     return 0

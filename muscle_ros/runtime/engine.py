@@ -125,6 +125,7 @@ class Engine:
                 *(settings[f"tracking.{k}"] for k in ("alpha", "beta", "gamma")),
                 predicted=settings["tracking.predicted_muscles"],
                 one_tick_ahead=settings.get("tracking.one_tick_ahead", False),
+                solve_every=settings.get("tracking.solve_every", 1),
             )
         return engine
 

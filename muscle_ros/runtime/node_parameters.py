@@ -11,7 +11,7 @@ import math
 from muscle_ros.bag.writer import COMPRESSIONS
 from muscle_ros.core.params import ALL_NAMES, NUMERIC, STRINGS, ParameterError, Range
 from muscle_ros.runtime.record_root import default_root
-from muscle_ros.runtime.tracking_mode import MODES, WEIGHTS
+from muscle_ros.runtime.tracking_mode import MAX_SOLVE_EVERY, MODES, WEIGHTS
 
 # name: (default, read_only, description). read_only ones are fixed at start-up.
 NODE_PARAMETERS = {
@@ -70,6 +70,12 @@ NODE_PARAMETERS = {
         "with input_mode excitation: solve the frame as it stands (false: the torque lags by the activation "
         "dynamics), or the activations the muscles will have after the tick's activation dynamics (true: a "
         "smaller residual, twice the solve's cost, excitations that ripple; docs/tracking.md)",
+    ),
+    "tracking.solve_every": (
+        1,
+        False,
+        "solve the tracking frame on one tick in this many [ticks], the solved drives held between (1 = every "
+        "tick; a lower solver rate for a node that cannot afford a solve every tick)",
     ),
     "tracking.predicted_muscles": (
         [""],
@@ -137,6 +143,7 @@ NUMBERS = {
     "tracking.alpha": (Range(0.0, math.inf, False), "1/(N m)^2", False),
     "tracking.beta": (Range(0.0, math.inf, False), "1", False),
     "tracking.gamma": (Range(0.0, math.inf), "1", False),
+    "tracking.solve_every": (Range(1, MAX_SOLVE_EVERY, False, False), "ticks", True),
 }
 CHOICES = {"input_mode": ("excitation", "activation"), "record.compression": tuple(COMPRESSIONS), "mode": MODES}
 
@@ -204,4 +211,6 @@ def apply_changes(engine, settings: dict, values: dict) -> dict:
             engine.tracking.set_weights(**{name[len("tracking.") :]: value})
         elif name == "tracking.one_tick_ahead" and engine.tracking is not None:
             engine.tracking.one_tick_ahead = value
+        elif name == "tracking.solve_every" and engine.tracking is not None:
+            engine.tracking.set_solve_every(value)
     return node_values

@@ -13,7 +13,10 @@ one-tick response, and the tracked muscles' EMG target the activation their held
 after the step; the bank is stepped with the drives that land on the solution, so the activation
 dynamics' lag does not reach the torque. A fixed muscle keeps its held drive. A reference older
 than input_timeout on any coordinate, or never received, solves nothing: the tracked and fixed
-muscles take their inputs (open loop) and the predicted ones 0.
+muscles take their inputs (open loop) and the predicted ones 0. With tracking.solve_every = k > 1
+the frame is solved on one tick in k and the solved drives are held on the k - 1 ticks between
+(a lower solver rate, for a node that cannot afford a solve every tick); the first fresh tick after
+a fallback always solves.
 """
 
 from __future__ import annotations
@@ -28,11 +31,12 @@ from muscle_ros.runtime.input_rules import MISMATCHED_LENGTHS, NEVER, NON_FINITE
 from muscle_ros.runtime.joint_space import DUPLICATE_COORDINATE, UNKNOWN_COORDINATE
 from muscle_ros.tracking import MODES as TRACKING_MODES
 from muscle_ros.tracking import TorqueTracker, roles_for
-from muscle_ros.tracking.frame import PREDICTED
+from muscle_ros.tracking.frame import FIXED, PREDICTED
 
 OPEN_LOOP = "open_loop"
 MODES = (OPEN_LOOP, *TRACKING_MODES)
 WEIGHTS = ("tracking.alpha", "tracking.beta", "tracking.gamma")
+MAX_SOLVE_EVERY = 1000  # [ticks] the longest hold between solves
 
 
 def check_weights(alpha, beta, gamma) -> None:
@@ -49,7 +53,8 @@ class TrackingMode:
     muscles: {name: validated parameter dict}; joints: the engine's JointInputs; predicted: the
     muscles without EMG (hybrid: predicted; emg_assisted: kept at their input; roles_for);
     one_tick_ahead: with excitation input, solve past the tick's activation dynamics (solve_tick),
-    else the frame as it stands."""
+    else the frame as it stands; solve_every: solve on one tick in this many, the solved drives
+    held between."""
 
     def __init__(
         self,
@@ -61,6 +66,7 @@ class TrackingMode:
         gamma: float,
         predicted=(),
         one_tick_ahead=False,
+        solve_every=1,
     ):
         names = list(muscles)
         unknown = sorted(set(predicted) - set(names))
@@ -70,15 +76,19 @@ class TrackingMode:
         roles = roles_for(mode, names, [m for m in names if m not in set(predicted)])
         self.mode, self.joints = mode, joints
         self.one_tick_ahead = bool(one_tick_ahead)  # with excitation input: solve_tick, else the frame as it stands
+        self.set_solve_every(solve_every)
+        self._since_solve = 0  # fresh ticks since the last solve (0: the next fresh tick solves)
         self.tracker = TorqueTracker(muscles, joints.names, roles, alpha=alpha, beta=beta, gamma=gamma)
         self.predicted = self.tracker.roles == PREDICTED
+        self.fixed = self.tracker.roles == FIXED
         nq, n = len(joints.names), len(names)
         self.reference = np.zeros(nq)  # held, model convention [N m or N]
         self.reference_time = np.full(nq, NEVER, np.int64)
         self.spanned = joints.spans.any(axis=0)  # the coordinates whose reference the solve needs
         self.used = np.zeros(n)  # the drives the bank was stepped with
         self.residual = np.zeros(nq)  # reference - joint torque, driver's convention
-        self.fresh = False  # the last tick solved (its reference was fresh)
+        self.fresh = False  # the last tick tracked its reference (it was fresh): solved or held
+        self.solved = False  # the last tick solved (else it held the last solution or fell back)
         self.iterations, self.converged = 0, False
         self._layouts: dict = {}
         self.stats = TrackingStats()
@@ -91,6 +101,14 @@ class TrackingMode:
         gamma = w.gamma if gamma is None else float(gamma)
         check_weights(alpha, beta, gamma)
         w.alpha[:], w.beta, w.gamma = alpha, beta, gamma
+
+    def set_solve_every(self, ticks) -> None:
+        """Solve on one tick in `ticks` (an integer in [1, MAX_SOLVE_EVERY]); ParameterError changes nothing."""
+        if isinstance(ticks, bool) or not isinstance(ticks, int) or not 1 <= ticks <= MAX_SOLVE_EVERY:
+            raise ParameterError(
+                f"tracking.solve_every = {ticks!r} [ticks] must be an integer in [1, {MAX_SOLVE_EVERY}]"
+            )
+        self.solve_every = ticks
 
     def set_muscles(self, params: dict) -> None:
         """The muscles' parameters after a runtime change (the bank's validated ones)."""
@@ -121,14 +139,23 @@ class TrackingMode:
         """The drive per muscle, in [0, 1], for the bank's (MuscleBank) next step of dt [s] from
         the held one (stale inputs already 0)."""
         self.fresh = bool(np.all(self.reference_time[self.spanned] >= stale_before_ns))
+        self.solved = self.fresh and (self._since_solve == 0 or self._since_solve >= self.solve_every)
         arms, reference = self.joints.moment_arms, self.reference
-        if self.fresh and self.solves_ahead(bank):
+        if not self.fresh:
+            self._since_solve = 0
+        elif not self.solved:  # between solves: the last solution's drives held, a fixed muscle's input
+            self._since_solve += 1
+            self.used[self.fixed] = held[self.fixed]
+            return self.used
+        else:
+            self._since_solve = 1
+        if self.solved and self.solves_ahead(bank):
             rows, state = bank.kernel_arrays()
             tick = (rows, state, dt, bank.max_step)
             _, u, self.converged = self.tracker.solve_tick(*tick, lmt, vmt, arms, reference, held)
             self.iterations = self.tracker.iterations
             np.copyto(self.used, u)
-        elif self.fresh:  # the frame as it stands: the solved activations are the drives
+        elif self.solved:  # the frame as it stands: the solved activations are the drives
             a, _, _, self.converged = self.tracker.solve(lmt, vmt, arms, reference, held)
             self.iterations = self.tracker.iterations
             np.clip(a, 0.0, 1.0, out=self.used)
@@ -145,23 +172,26 @@ class TrackingMode:
 
 
 class TrackingStats:
-    """Per diagnostics period: ticks solved and fallen back, unconverged solves, worst iterations
-    and the residual's RMS over the solved ticks."""
+    """Per diagnostics period: ticks solved, held between solves and fallen back, unconverged
+    solves, worst iterations and the residual's RMS over the tracked (solved or held) ticks."""
 
     def __init__(self):
         self._clear()
 
     def _clear(self):
-        self.solved = self.fallback = self.unconverged = self.max_iterations = 0
+        self.solved = self.held = self.fallback = self.unconverged = self.max_iterations = 0
         self._squares, self._values = 0.0, 0
 
     def record(self, mode: TrackingMode) -> None:
         if not mode.fresh:
             self.fallback += 1
             return
-        self.solved += 1
-        self.unconverged += not mode.converged
-        self.max_iterations = max(self.max_iterations, mode.iterations)
+        if mode.solved:
+            self.solved += 1
+            self.unconverged += not mode.converged
+            self.max_iterations = max(self.max_iterations, mode.iterations)
+        else:
+            self.held += 1
         self._squares += float(mode.residual @ mode.residual)
         self._values += mode.residual.size
 
@@ -169,6 +199,7 @@ class TrackingStats:
         """The period's summary, then start a new one."""
         out = {
             "solved_ticks": self.solved,
+            "held_ticks": self.held,
             "fallback_ticks": self.fallback,
             "unconverged_solves": self.unconverged,
             "max_iterations": self.max_iterations,

@@ -222,3 +222,47 @@ def test_weights_and_muscles_change_at_runtime():
     assert w.gamma == 1.0
     apply_changes(e, s, {"muscles.iliopsoas_r.max_isometric_force": 2000.0})  # reaches the solve's forces
     np.testing.assert_array_equal(e.tracking.tracker.rows, e.bank._rows)
+
+
+@pytest.mark.parametrize("mode", ["hybrid", "emg_assisted"])
+def test_a_lower_solver_rate_holds_the_solved_drives_between_solves(mode):
+    """tracking.solve_every = 3: one tick in three solves (each solution the frame solver's, warm
+    started alike), the two between hold its drives (a fixed muscle follows its input), the first
+    fresh tick after a fallback solves, and the period's statistics count both."""
+    e = engine(mode, input_timeout=0.01, **{"tracking.solve_every": 3})
+    frame_solver = copy.deepcopy(e.tracking.tracker)
+    fixed = e.tracking.fixed
+    assert fixed.any() == (mode == "emg_assisted")
+    solved_at, last = [], None
+    for k in range(1, 20):
+        tick = e.tick(inputs(e, k), 1e-3)
+        if e.tracking.solved:
+            solved_at.append(k)
+            a = frame_solver.solve(e.lmt, e.joints.vmt, e.joints.moment_arms, e.tracking.reference, e.drive)[0]
+            np.testing.assert_allclose(tick.drive_used[~fixed], np.clip(a, 0, 1)[~fixed], rtol=0, atol=1e-9)
+        else:
+            np.testing.assert_array_equal(tick.drive_used[~fixed], last[~fixed])
+        np.testing.assert_array_equal(tick.drive_used[fixed], e.drive[fixed])
+        last = tick.drive_used.copy()
+    assert solved_at == [1, 4, 7, 10, 13, 16, 19]
+    for k in range(20, 140):  # no reference after tick 19: fresh to tick 29 (solves at 22, 25, 28), then stale
+        e.tick(inputs(e, k, reference=False), 1e-3)
+    assert not e.tracking.fresh
+    e.tick(inputs(e, 140), 1e-3)
+    assert e.tracking.solved  # at once, not at the old phase
+    stats = e.tracking.stats.take()
+    assert (stats["solved_ticks"], stats["held_ticks"], stats["fallback_ticks"]) == (7 + 3 + 1, 12 + 7, 110)
+    apply_changes(e, settings(mode), {"tracking.solve_every": 1})
+    for k in range(141, 144):
+        e.tick(inputs(e, k), 1e-3)
+        assert e.tracking.solved
+
+
+def test_the_solver_rate_is_checked():
+    for bad in (0, 1001, 2.0, True):
+        with pytest.raises(ParameterError, match="tracking.solve_every"):
+            check_node_value("tracking.solve_every", bad)
+    e = engine()
+    with pytest.raises(ParameterError, match="tracking.solve_every"):
+        e.tracking.set_solve_every(0)
+    assert e.tracking.solve_every == 1
