@@ -78,7 +78,7 @@ def test_tracking_node_benchmark_runs():
     assert hybrid > 100 and open_loop > 100
     assert all(float(v) > 0 for v in rows["CPU [% of a core]"][:2])
     solved = run.stdout.split("last status period: ")[1].split(" ticks solved, ")
-    assert int(solved[0]) > 0 and solved[1].startswith("0 fallen back")
+    assert int(solved[0]) > 0 and solved[1].startswith("0 held, 0 fallen back")  # solve_every 1: none held
 
 
 @pytest.mark.slow
