@@ -2,7 +2,7 @@ command: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometr
   config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5
   --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml
   --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-date: '2026-12-22T12:36:01+00:00'
+date: '2026-12-24T02:36:20+00:00'
 base_parameters: config/ceinms_lowerlimb_r.yaml
 windows:
 - trial: test/data/ceinms/data/walk36
@@ -26,11 +26,11 @@ validation:
 dofs:
 - ankle_angle_r
 - knee_angle_r
-objective: 1.1517034292188522
-data_objective: 1.1517034292188522
+objective: 1.2190034045491405
+data_objective: 1.1764353859643304
 prior:
-  weight: 0.0
-  selection: given
+  weight: 0.01
+  selection: cross-validation
   start_values:
     strength.dorsiflexors: 1.0
     strength.soleus: 1.0
@@ -72,12 +72,40 @@ prior:
     optimal_fiber_length.semimem_r: 1.0
     optimal_fiber_length.bifemsh_r: 1.0
     delay: 0.1
-  cross_validation: null
+  cross_validation:
+    folds:
+    - walk36 8-10.5 s
+    - walk36 22-24.5 s
+    - walk36 36-38.5 s
+    - walk36 50-52.5 s
+    generations: 30
+    held_out_objective:
+      0.0:
+      - 0.475461
+      - 0.349115
+      - 0.392908
+      - 0.389157
+      0.01:
+      - 0.382824
+      - 0.37043
+      - 0.387132
+      - 0.446246
+      0.1:
+      - 0.377153
+      - 0.362657
+      - 0.397523
+      - 0.453176
+      1.0:
+      - 0.441022
+      - 0.50675
+      - 0.563376
+      - 0.523736
+    chosen: 0.01
 optimiser: cma
 seed: 1
 generations: 300
 evaluations: 4800
-seconds: 53.05
+seconds: 68.74
 workers: 2
 geometry:
   source: geometry file
@@ -194,583 +222,584 @@ emg_rest:
       vas_lat_r: 0.0008234100000000001
       vas_med_r: 0.00420104
 activation:
-  delay_s: 0.17171752175132335
+  delay_s: 0.17092971211832372
   C1: -0.5
   C2: -0.5
   shape_factor:
-    tib_ant_r: -0.1602135456745759
-    soleus_r: -2.9951453703655426
-    med_gas_r: -2.979758508224134
-    lat_gas_r: -0.005402845776782517
-    rect_fem_r: -1.9646709152494555
-    vas_med_r: -0.0035526307947830738
-    vas_int_r: -0.043345428375652695
-    vas_lat_r: -0.03500398743051747
-    bifemlh_r: -2.9776903113672897
-    semimem_r: -0.002328099688101215
-    bifemsh_r: -0.004634507625891349
+    tib_ant_r: -0.24553742624292685
+    soleus_r: -2.9973567708823423
+    med_gas_r: -2.8222547653870995
+    lat_gas_r: -0.001081051032583158
+    rect_fem_r: -1.9635649632190622
+    vas_med_r: -0.047053368349976754
+    vas_int_r: -0.10625343157397937
+    vas_lat_r: -0.04120535099936218
+    bifemlh_r: -1.0203438332886647
+    semimem_r: -0.0060859621431941235
+    bifemsh_r: -0.2830903485359504
 calibrated:
-  strength.dorsiflexors: 0.5094024074288229
-  strength.soleus: 1.3042928966574427
-  strength.gastrocnemii: 0.7338846827236564
-  strength.rectus_femoris: 1.0350579467932763
-  strength.vasti: 0.5025244563087273
-  strength.hamstrings: 0.8902519480574091
-  shape_factor.tib_ant_r: -0.1602135456745759
-  shape_factor.soleus_r: -2.9951453703655426
-  shape_factor.med_gas_r: -2.979758508224134
-  shape_factor.lat_gas_r: -0.005402845776782517
-  shape_factor.rect_fem_r: -1.9646709152494555
-  shape_factor.vas_med_r: -0.0035526307947830738
-  shape_factor.vas_int_r: -0.043345428375652695
-  shape_factor.vas_lat_r: -0.03500398743051747
-  shape_factor.bifemlh_r: -2.9776903113672897
-  shape_factor.semimem_r: -0.002328099688101215
-  shape_factor.bifemsh_r: -0.004634507625891349
-  tendon_slack_length.tib_ant_r: 1.0085104001534826
-  tendon_slack_length.soleus_r: 1.0499823956761472
-  tendon_slack_length.med_gas_r: 1.0184754777613032
-  tendon_slack_length.lat_gas_r: 0.9500233824815502
-  tendon_slack_length.rect_fem_r: 1.0088872202310122
-  tendon_slack_length.vas_med_r: 1.0466909643506415
-  tendon_slack_length.vas_int_r: 1.0228915223237072
-  tendon_slack_length.vas_lat_r: 1.0490572865570995
-  tendon_slack_length.bifemlh_r: 0.9503777545999281
-  tendon_slack_length.semimem_r: 0.9927206992983817
-  tendon_slack_length.bifemsh_r: 1.0150740141780208
-  optimal_fiber_length.tib_ant_r: 1.0007435411074708
-  optimal_fiber_length.soleus_r: 0.9959663980588904
-  optimal_fiber_length.med_gas_r: 0.9750545254655277
-  optimal_fiber_length.lat_gas_r: 0.9753589477380621
-  optimal_fiber_length.rect_fem_r: 0.9839702580671712
-  optimal_fiber_length.vas_med_r: 1.0188247224954168
-  optimal_fiber_length.vas_int_r: 1.0245800234273625
-  optimal_fiber_length.vas_lat_r: 0.9803059091850894
-  optimal_fiber_length.bifemlh_r: 1.0088085220273533
-  optimal_fiber_length.semimem_r: 1.0042007907807382
-  optimal_fiber_length.bifemsh_r: 1.0240830582600746
-  delay: 0.17171752175132335
+  strength.dorsiflexors: 0.5016846085729881
+  strength.soleus: 1.2120859359365008
+  strength.gastrocnemii: 0.7371117825854369
+  strength.rectus_femoris: 0.9785757965080171
+  strength.vasti: 0.5591916293078761
+  strength.hamstrings: 1.049333634049722
+  shape_factor.tib_ant_r: -0.24553742624292685
+  shape_factor.soleus_r: -2.9973567708823423
+  shape_factor.med_gas_r: -2.8222547653870995
+  shape_factor.lat_gas_r: -0.001081051032583158
+  shape_factor.rect_fem_r: -1.9635649632190622
+  shape_factor.vas_med_r: -0.047053368349976754
+  shape_factor.vas_int_r: -0.10625343157397937
+  shape_factor.vas_lat_r: -0.04120535099936218
+  shape_factor.bifemlh_r: -1.0203438332886647
+  shape_factor.semimem_r: -0.0060859621431941235
+  shape_factor.bifemsh_r: -0.2830903485359504
+  tendon_slack_length.tib_ant_r: 0.9977477965712062
+  tendon_slack_length.soleus_r: 1.0368436656478894
+  tendon_slack_length.med_gas_r: 1.0119249110736857
+  tendon_slack_length.lat_gas_r: 0.9501246947812234
+  tendon_slack_length.rect_fem_r: 1.00113389976676
+  tendon_slack_length.vas_med_r: 1.0418382877413388
+  tendon_slack_length.vas_int_r: 1.0232273807736907
+  tendon_slack_length.vas_lat_r: 1.0405142298029828
+  tendon_slack_length.bifemlh_r: 0.950000120070709
+  tendon_slack_length.semimem_r: 0.9979631941248736
+  tendon_slack_length.bifemsh_r: 0.9783704261076096
+  optimal_fiber_length.tib_ant_r: 1.0217969485880747
+  optimal_fiber_length.soleus_r: 0.9951249410461664
+  optimal_fiber_length.med_gas_r: 0.9956968339337465
+  optimal_fiber_length.lat_gas_r: 0.9786540435796861
+  optimal_fiber_length.rect_fem_r: 1.0087629959168476
+  optimal_fiber_length.vas_med_r: 1.0113950960251088
+  optimal_fiber_length.vas_int_r: 1.0068117519244455
+  optimal_fiber_length.vas_lat_r: 1.0068790931180378
+  optimal_fiber_length.bifemlh_r: 0.9750020463948277
+  optimal_fiber_length.semimem_r: 0.9935791291016931
+  optimal_fiber_length.bifemsh_r: 0.9879512872906123
+  delay: 0.17092971211832372
 identifiability:
 - name: strength.dorsiflexors
-  value: 0.5094024074288229
+  value: 0.5016846085729881
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: lower
-  curvature: 0.14041400878419938
-  spread: 4.044261176299115
-  spread_alone: 0.402790918173434
+  curvature: 0.15340079146203406
+  spread: 3.8797638520034248
+  spread_alone: 0.3890989019456668
   partner: shape_factor.tib_ant_r
-  cma_sd: 0.01631373446645595
+  cma_sd: 0.03324439449479307
   undetermined: true
 - name: strength.soleus
-  value: 1.3042928966574427
+  value: 1.2120859359365008
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 2.0200596787624128
-  spread: 2.1293674170178414
-  spread_alone: 0.10619468697160572
+  curvature: 2.357696624995606
+  spread: 1.8965426492171003
+  spread_alone: 0.09924984666352356
   partner: shape_factor.soleus_r
-  cma_sd: 0.013362404610360305
+  cma_sd: 0.029135804274762898
   undetermined: true
 - name: strength.gastrocnemii
-  value: 0.7338846827236564
+  value: 0.7371117825854369
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 23.19723569262793
-  spread: 0.3828130215090853
-  spread_alone: 0.03133767495206515
+  curvature: 22.90892230301076
+  spread: 0.3685844001144442
+  spread_alone: 0.03183988391880989
   partner: null
-  cma_sd: 0.007745816686740585
+  cma_sd: 0.019555816711882144
   undetermined: true
 - name: strength.rectus_femoris
-  value: 1.0350579467932763
+  value: 0.9785757965080171
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 0.9688270341110068
-  spread: 1.8325017217963755
-  spread_alone: 0.15334222644637946
+  curvature: 0.9256530882423005
+  spread: 1.8789693792801685
+  spread_alone: 0.15839799433603835
   partner: shape_factor.rect_fem_r
-  cma_sd: 0.01686827483783474
+  cma_sd: 0.03369742566221792
   undetermined: true
 - name: strength.vasti
-  value: 0.5025244563087273
+  value: 0.5591916293078761
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
-  at_bound: lower
-  curvature: 1.4877572934425514
-  spread: 0.988745358996753
-  spread_alone: 0.12374248837034842
+  at_bound: null
+  curvature: 1.583089443886031
+  spread: 1.0360708193376247
+  spread_alone: 0.1211214548932241
   partner: null
-  cma_sd: 0.01385720466906544
+  cma_sd: 0.02951753113613718
   undetermined: true
 - name: strength.hamstrings
-  value: 0.8902519480574091
+  value: 1.049333634049722
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 4.137942571409681
-  spread: 1.4398275227005894
-  spread_alone: 0.07419807868155344
+  curvature: 2.9302266190990793
+  spread: 1.5995230425793558
+  spread_alone: 0.08902729965831892
   partner: null
-  cma_sd: 0.012611232812879179
+  cma_sd: 0.029422387774494883
   undetermined: true
 - name: shape_factor.tib_ant_r
-  value: -0.1602135456745759
+  value: -0.24553742624292685
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.05194763350004359
-  spread: 6.912179012970578
-  spread_alone: 0.6622195612343721
+  curvature: 0.05327458163475865
+  spread: 6.866129363524953
+  spread_alone: 0.6602581663245733
   partner: strength.dorsiflexors
-  cma_sd: 0.017532969642225806
+  cma_sd: 0.04313479199916439
   undetermined: true
 - name: shape_factor.soleus_r
-  value: -2.9951453703655426
+  value: -2.9973567708823423
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: lower
-  curvature: 1.7529625206868142
-  spread: 1.7651583117084535
-  spread_alone: 0.11399835217602877
+  curvature: 1.7947318888266675
+  spread: 1.7516572183513863
+  spread_alone: 0.1137559222301926
   partner: strength.soleus
-  cma_sd: 0.01584179189652733
+  cma_sd: 0.033317577614073474
   undetermined: true
 - name: shape_factor.med_gas_r
-  value: -2.979758508224134
+  value: -2.8222547653870995
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: lower
-  curvature: 1.6259715813931521
-  spread: 0.748031424284252
-  spread_alone: 0.11836639306731911
+  at_bound: null
+  curvature: 1.772393288476568
+  spread: 0.7162450576482569
+  spread_alone: 0.11447054669821485
   partner: null
-  cma_sd: 0.016225980211080467
+  cma_sd: 0.03379145780688305
   undetermined: true
 - name: shape_factor.lat_gas_r
-  value: -0.005402845776782517
+  value: -0.001081051032583158
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.039096369562315214
-  spread: 3.015840487199492
-  spread_alone: 0.7633376322896498
+  curvature: 0.040172835356479586
+  spread: 3.059455090956257
+  spread_alone: 0.760339517621962
   partner: null
-  cma_sd: 0.017425163881557865
+  cma_sd: 0.04589717129864752
   undetermined: true
 - name: shape_factor.rect_fem_r
-  value: -1.9646709152494555
+  value: -1.9635649632190622
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.6085335230369009
-  spread: 1.7421238277127984
-  spread_alone: 0.19348292097928185
+  curvature: 0.5417265289401643
+  spread: 1.9190454475699108
+  spread_alone: 0.20705406125796938
   partner: strength.rectus_femoris
-  cma_sd: 0.01791910800443539
+  cma_sd: 0.033802777913437713
   undetermined: true
 - name: shape_factor.vas_med_r
-  value: -0.0035526307947830738
+  value: -0.047053368349976754
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: upper
-  curvature: 0.09773184897304929
-  spread: 3.136983818387716
-  spread_alone: 0.48279952206847304
+  at_bound: null
+  curvature: 0.12871838169685718
+  spread: 3.3195617873961525
+  spread_alone: 0.4247696903481159
   partner: null
-  cma_sd: 0.019330987212537846
+  cma_sd: 0.03882965346209685
   undetermined: true
 - name: shape_factor.vas_int_r
-  value: -0.043345428375652695
+  value: -0.10625343157397937
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.07359367177660497
-  spread: 4.7735590604950175
-  spread_alone: 0.5563712157079421
+  curvature: 0.09813358634270959
+  spread: 4.679120993217217
+  spread_alone: 0.4864799771982892
   partner: null
-  cma_sd: 0.01894031869623067
+  cma_sd: 0.03522488992996767
   undetermined: true
 - name: shape_factor.vas_lat_r
-  value: -0.03500398743051747
+  value: -0.04120535099936218
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.07174901065952481
-  spread: 2.2568405074363995
-  spread_alone: 0.5634779560842523
+  curvature: 0.08907428022232597
+  spread: 2.3215372060918518
+  spread_alone: 0.5106197922076929
   partner: null
-  cma_sd: 0.01706441305290054
+  cma_sd: 0.03511779029873952
   undetermined: true
 - name: shape_factor.bifemlh_r
-  value: -2.9776903113672897
+  value: -1.0203438332886647
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: lower
-  curvature: 0.3811982501445293
-  spread: 3.0943965644525386
-  spread_alone: 0.24446091891471416
+  at_bound: null
+  curvature: 0.3026361520736374
+  spread: 2.2492956153264543
+  spread_alone: 0.27702145256945176
   partner: null
-  cma_sd: 0.01815028618682032
+  cma_sd: 0.033360231900326394
   undetermined: true
 - name: shape_factor.semimem_r
-  value: -0.002328099688101215
+  value: -0.0060859621431941235
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 1.0031361167614408
-  spread: 1.6390792941998888
-  spread_alone: 0.15069712107954972
+  curvature: 1.3573988303851416
+  spread: 1.5464174756912024
+  spread_alone: 0.13080371239399594
   partner: null
-  cma_sd: 0.016054229927807605
+  cma_sd: 0.03163344525929989
   undetermined: true
 - name: shape_factor.bifemsh_r
-  value: -0.004634507625891349
+  value: -0.2830903485359504
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: upper
-  curvature: 0.16784206997662607
-  spread: 2.8778606346711917
-  spread_alone: 0.3684126005292216
+  at_bound: null
+  curvature: 0.2696324683548819
+  spread: 2.259476268017843
+  spread_alone: 0.29348621791277185
   partner: null
-  cma_sd: 0.018127227760199816
+  cma_sd: 0.037281959245922085
   undetermined: true
 - name: tendon_slack_length.tib_ant_r
-  value: 1.0085104001534826
+  value: 0.9977477965712062
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.001803731623842795
-  spread: 9.950031840495981
-  spread_alone: 3.5538486583535964
+  curvature: 0.0017188564031983397
+  spread: 9.95589937609566
+  spread_alone: 3.675818059968777
   partner: null
-  cma_sd: 0.01762526601973394
+  cma_sd: 0.038195681384190536
   undetermined: true
 - name: tendon_slack_length.soleus_r
-  value: 1.0499823956761472
+  value: 1.0368436656478894
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: upper
-  curvature: 1.327030900961782
-  spread: 1.223834826596983
-  spread_alone: 0.13102204425428593
+  at_bound: null
+  curvature: 0.9043390816172534
+  spread: 1.353010568371858
+  spread_alone: 0.16025373325443845
   partner: null
-  cma_sd: 0.01602625689975605
+  cma_sd: 0.04318153600515155
   undetermined: true
 - name: tendon_slack_length.med_gas_r
-  value: 1.0184754777613032
+  value: 1.0119249110736857
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 1.6185874274904872
-  spread: 1.2816683421274695
-  spread_alone: 0.1186360853486546
+  curvature: 1.1360464660513716
+  spread: 1.3745751426999
+  spread_alone: 0.1429801531280656
   partner: null
-  cma_sd: 0.018209847730895366
+  cma_sd: 0.034185338653176335
   undetermined: true
 - name: tendon_slack_length.lat_gas_r
-  value: 0.9500233824815502
+  value: 0.9501246947812234
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 2.5291430598767484
-  spread: 1.2554877893602068
-  spread_alone: 0.09490698811984484
+  curvature: 2.3981014112820254
+  spread: 1.2794838055451636
+  spread_alone: 0.0984101815581743
   partner: optimal_fiber_length.lat_gas_r
-  cma_sd: 0.015376424480913727
+  cma_sd: 0.03071209951714171
   undetermined: true
 - name: tendon_slack_length.rect_fem_r
-  value: 1.0088872202310122
+  value: 1.00113389976676
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 1.3294372052442798
-  spread: 2.0786242634229692
-  spread_alone: 0.1309034144689636
+  curvature: 1.0223049599446725
+  spread: 2.1244988959149707
+  spread_alone: 0.1507244026805071
   partner: optimal_fiber_length.rect_fem_r
-  cma_sd: 0.01457521275614393
+  cma_sd: 0.03121504929317388
   undetermined: true
 - name: tendon_slack_length.vas_med_r
-  value: 1.0466909643506415
+  value: 1.0418382877413388
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.003038201799373718
-  spread: 9.942010732726516
-  spread_alone: 2.738271969797044
+  curvature: 0.004440329796492716
+  spread: 8.864344391141552
+  spread_alone: 2.2870001418687758
   partner: null
-  cma_sd: 0.016804235409170986
+  cma_sd: 0.039752349567389246
   undetermined: true
 - name: tendon_slack_length.vas_int_r
-  value: 1.0228915223237072
+  value: 1.0232273807736907
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.007736984032195143
-  spread: 2.939211591143875
-  spread_alone: 1.715927912477991
+  curvature: 0.01241758279474112
+  spread: 2.388511109069532
+  spread_alone: 1.367587974194342
   partner: null
-  cma_sd: 0.01971564607334182
+  cma_sd: 0.03600115838329459
   undetermined: true
 - name: tendon_slack_length.vas_lat_r
-  value: 1.0490572865570995
+  value: 1.0405142298029828
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: upper
-  curvature: 0.02019923305434594
-  spread: 1.4015505997674058
-  spread_alone: 1.061982717310843
+  at_bound: null
+  curvature: 0.013533400759773384
+  spread: 2.253612712335594
+  spread_alone: 1.3099970994792207
   partner: null
-  cma_sd: 0.01750449071308385
+  cma_sd: 0.037262716781312835
   undetermined: true
 - name: tendon_slack_length.bifemlh_r
-  value: 0.9503777545999281
+  value: 0.950000120070709
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 0.057655149659541556
-  spread: 2.454581783890285
-  spread_alone: 0.6285876400406459
+  curvature: 0.21634971779002798
+  spread: 2.238816994060909
+  spread_alone: 0.3276390355496824
   partner: null
-  cma_sd: 0.017517276245343005
+  cma_sd: 0.03447237811153797
   undetermined: true
 - name: tendon_slack_length.semimem_r
-  value: 0.9927206992983817
+  value: 0.9979631941248736
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.07432093490239129
-  spread: 1.9150918765549376
-  spread_alone: 0.5536423546579015
+  curvature: 0.11163673993228468
+  spread: 1.8092580321428897
+  spread_alone: 0.45611067063418154
   partner: null
-  cma_sd: 0.01737219329591248
+  cma_sd: 0.039600984712317065
   undetermined: true
 - name: tendon_slack_length.bifemsh_r
-  value: 1.0150740141780208
+  value: 0.9783704261076096
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 4.945098299084277e-05
-  spread: 9.998100679571985
-  spread_alone: 21.463345898874593
+  curvature: 4.1292538658426115e-05
+  spread: 9.998045523319455
+  spread_alone: 23.715812786533988
   partner: null
-  cma_sd: 0.01701902174058862
+  cma_sd: 0.04016633004908889
   undetermined: true
 - name: optimal_fiber_length.tib_ant_r
-  value: 1.0007435411074708
+  value: 1.0217969485880747
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 4.9052687711923e-05
-  spread: 9.989730467634892
-  spread_alone: 21.550308167629378
+  curvature: 4.78627626100092e-05
+  spread: 9.990076572263456
+  spread_alone: 22.02799271926059
   partner: null
-  cma_sd: 0.019056040857125634
+  cma_sd: 0.04070722140239969
   undetermined: true
 - name: optimal_fiber_length.soleus_r
-  value: 0.9959663980588904
+  value: 0.9951249410461664
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.005330384736113052
-  spread: 9.656398971072376
-  spread_alone: 2.067310025613328
+  curvature: 0.0042500146419208835
+  spread: 9.694731887470564
+  spread_alone: 2.3376451794711723
   partner: null
-  cma_sd: 0.017271952896112285
+  cma_sd: 0.0352712674607266
   undetermined: true
 - name: optimal_fiber_length.med_gas_r
-  value: 0.9750545254655277
+  value: 0.9956968339337465
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
-  at_bound: lower
-  curvature: 0.005334335596096784
-  spread: 7.807981515067582
-  spread_alone: 2.06654431025813
+  at_bound: null
+  curvature: 0.003977382000466418
+  spread: 8.060426976166436
+  spread_alone: 2.41643519962404
   partner: null
-  cma_sd: 0.018022433780704783
+  cma_sd: 0.035967149191367856
   undetermined: true
 - name: optimal_fiber_length.lat_gas_r
-  value: 0.9753589477380621
+  value: 0.9786540435796861
+  bounds:
+  - 0.975
+  - 1.025
+  prior: 1.0
+  at_bound: null
+  curvature: 0.03363154022201104
+  spread: 9.907382299316657
+  spread_alone: 0.8309988577176571
+  partner: tendon_slack_length.lat_gas_r
+  cma_sd: 0.038894972393795635
+  undetermined: true
+- name: optimal_fiber_length.rect_fem_r
+  value: 1.0087629959168476
+  bounds:
+  - 0.975
+  - 1.025
+  prior: 1.0
+  at_bound: null
+  curvature: 0.049505770689878006
+  spread: 9.73177325442047
+  spread_alone: 0.6849295326702673
+  partner: tendon_slack_length.rect_fem_r
+  cma_sd: 0.03950715579086647
+  undetermined: true
+- name: optimal_fiber_length.vas_med_r
+  value: 1.0113950960251088
+  bounds:
+  - 0.975
+  - 1.025
+  prior: 1.0
+  at_bound: null
+  curvature: 0.005664996155098823
+  spread: 2.297343723435067
+  spread_alone: 2.024762065783993
+  partner: null
+  cma_sd: 0.03689218217932099
+  undetermined: true
+- name: optimal_fiber_length.vas_int_r
+  value: 1.0068117519244455
+  bounds:
+  - 0.975
+  - 1.025
+  prior: 1.0
+  at_bound: null
+  curvature: 0.004592589112519217
+  spread: 2.6864587266845876
+  spread_alone: 2.2487698474583113
+  partner: null
+  cma_sd: 0.037458483737184224
+  undetermined: true
+- name: optimal_fiber_length.vas_lat_r
+  value: 1.0068790931180378
+  bounds:
+  - 0.975
+  - 1.025
+  prior: 1.0
+  at_bound: null
+  curvature: 0.005734615310564747
+  spread: 2.487669053506418
+  spread_alone: 2.012434066412182
+  partner: null
+  cma_sd: 0.033570023412757034
+  undetermined: true
+- name: optimal_fiber_length.bifemlh_r
+  value: 0.9750020463948277
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: lower
-  curvature: 0.03488431550864565
-  spread: 9.907689811256052
-  spread_alone: 0.8081087071910719
-  partner: tendon_slack_length.lat_gas_r
-  cma_sd: 0.017735835805883855
-  undetermined: true
-- name: optimal_fiber_length.rect_fem_r
-  value: 0.9839702580671712
-  bounds:
-  - 0.975
-  - 1.025
-  prior: 1.0
-  at_bound: null
-  curvature: 0.06525383307890759
-  spread: 9.702097334057845
-  spread_alone: 0.5908563064208098
-  partner: tendon_slack_length.rect_fem_r
-  cma_sd: 0.01667094878005153
-  undetermined: true
-- name: optimal_fiber_length.vas_med_r
-  value: 1.0188247224954168
-  bounds:
-  - 0.975
-  - 1.025
-  prior: 1.0
-  at_bound: null
-  curvature: 0.0028946587859950135
-  spread: 3.100318087151946
-  spread_alone: 2.8053444964758394
+  curvature: 0.007845558738514826
+  spread: 9.822712167296416
+  spread_alone: 1.7205284813210666
   partner: null
-  cma_sd: 0.018250453101992033
-  undetermined: true
-- name: optimal_fiber_length.vas_int_r
-  value: 1.0245800234273625
-  bounds:
-  - 0.975
-  - 1.025
-  prior: 1.0
-  at_bound: upper
-  curvature: 0.0029855276777877226
-  spread: 2.9943778375991563
-  spread_alone: 2.7623222286649525
-  partner: null
-  cma_sd: 0.018367205321179494
-  undetermined: true
-- name: optimal_fiber_length.vas_lat_r
-  value: 0.9803059091850894
-  bounds:
-  - 0.975
-  - 1.025
-  prior: 1.0
-  at_bound: null
-  curvature: 0.004374623916324918
-  spread: 2.6878693573549564
-  spread_alone: 2.2819941546709424
-  partner: null
-  cma_sd: 0.01836389222154704
-  undetermined: true
-- name: optimal_fiber_length.bifemlh_r
-  value: 1.0088085220273533
-  bounds:
-  - 0.975
-  - 1.025
-  prior: 1.0
-  at_bound: null
-  curvature: 0.0016728388638815673
-  spread: 9.822902957386423
-  spread_alone: 3.690267380108627
-  partner: null
-  cma_sd: 0.015643012940243964
+  cma_sd: 0.0408645250845031
   undetermined: true
 - name: optimal_fiber_length.semimem_r
-  value: 1.0042007907807382
+  value: 0.9935791291016931
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0002480687163949319
-  spread: 9.920611273890083
-  spread_alone: 9.582942656714952
+  curvature: 0.00036073782650551005
+  spread: 9.91683444371102
+  spread_alone: 8.023760614994789
   partner: null
-  cma_sd: 0.018227826221450714
+  cma_sd: 0.03697011573281624
   undetermined: true
 - name: optimal_fiber_length.bifemsh_r
-  value: 1.0240830582600746
+  value: 0.9879512872906123
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 3.330717284124082e-05
-  spread: 9.996665031474652
-  spread_alone: 26.152668188561425
+  curvature: 3.818941842868197e-05
+  spread: 9.995014504060267
+  spread_alone: 24.660523008098785
   partner: null
-  cma_sd: 0.01847832797907171
+  cma_sd: 0.03851909389496311
   undetermined: true
 - name: delay
-  value: 0.17171752175132335
+  value: 0.17092971211832372
   bounds:
   - 0.0
   - 0.25
   prior: 0.1
   at_bound: null
-  curvature: 71.90523960512357
-  spread: 0.03511899745248732
-  spread_alone: 0.017799369560305433
+  curvature: 71.16655995955861
+  spread: 0.03508608291043481
+  spread_alone: 0.01806491068236657
   partner: null
-  cma_sd: 0.005343345329060482
+  cma_sd: 0.011291655527848261
   undetermined: false
 seconds_by_stage:
-  calibration: 53.05
-  identifiability: 0.51
+  cross_validation: 40.67
+  calibration: 68.74
+  identifiability: 0.54

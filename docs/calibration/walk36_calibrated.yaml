@@ -1,5 +1,5 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-22T12:36:01+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-# Objective 1.1517 after 4800 evaluations (cma, seed 1); activation delay 0.1717 s and shape factors in walk36_calibrated.provenance.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-24T02:36:20+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
+# Objective 1.219 after 4800 evaluations (cma, seed 1); activation delay 0.1709 s and shape factors in walk36_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:
     rate_hz: 1000.0
@@ -20,9 +20,9 @@ muscle_node:
       tib_ant_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 461.00917872308474
-        optimal_fiber_length: 0.09807286702853214
-        tendon_slack_length: 0.2248978192342266
+        max_isometric_force: 454.02457075855426
+        optimal_fiber_length: 0.10013610096163132
+        tendon_slack_length: 0.222497758635379
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -39,9 +39,9 @@ muscle_node:
       soleus_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 4628.935490237264
-        optimal_fiber_length: 0.049798319902944525
-        tendon_slack_length: 0.2624955989190368
+        max_isometric_force: 4301.692986638642
+        optimal_fiber_length: 0.04975624705230833
+        tendon_slack_length: 0.25921091641197236
         pennation_angle_at_optimal: 0.43633231
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -58,9 +58,9 @@ muscle_node:
       med_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1143.3923356834566
-        optimal_fiber_length: 0.05850327152793166
-        tendon_slack_length: 0.39720543632690825
+        max_isometric_force: 1148.4201572681106
+        optimal_fiber_length: 0.05974181003602479
+        tendon_slack_length: 0.3946507153187374
         pennation_angle_at_optimal: 0.29670597
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -77,9 +77,9 @@ muscle_node:
       lat_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 501.2432383002573
-        optimal_fiber_length: 0.06242297265523598
-        tendon_slack_length: 0.3610088853429891
+        max_isometric_force: 503.4473475058534
+        optimal_fiber_length: 0.06263385878909991
+        tendon_slack_length: 0.3610473840168649
         pennation_angle_at_optimal: 0.13962634
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -96,9 +96,9 @@ muscle_node:
       rect_fem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1209.9827398013401
-        optimal_fiber_length: 0.11217260941965752
-        tendon_slack_length: 0.31275503827161377
+        max_isometric_force: 1143.955106117872
+        optimal_fiber_length: 0.11499898153452064
+        tendon_slack_length: 0.3103515089276956
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -115,9 +115,9 @@ muscle_node:
       vas_med_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 650.2666464634932
-        optimal_fiber_length: 0.09067540030209209
-        tendon_slack_length: 0.13188306150818083
+        max_isometric_force: 723.5939683243918
+        optimal_fiber_length: 0.09001416354623468
+        tendon_slack_length: 0.1312716242554087
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -134,9 +134,9 @@ muscle_node:
       vas_int_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 685.9458828614128
-        optimal_fiber_length: 0.08913846203818053
-        tendon_slack_length: 0.13911324703602418
+        max_isometric_force: 763.2965740052509
+        optimal_fiber_length: 0.08759262241742675
+        tendon_slack_length: 0.13915892378522193
         pennation_angle_at_optimal: 0.05235988
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -153,9 +153,9 @@ muscle_node:
       vas_lat_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 940.2232577536288
-        optimal_fiber_length: 0.08234569637154751
-        tendon_slack_length: 0.1647019939894646
+        max_isometric_force: 1046.2475384350362
+        optimal_fiber_length: 0.08457784382191517
+        tendon_slack_length: 0.1633607340790683
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -172,9 +172,9 @@ muscle_node:
       bifemlh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 797.6657454594385
-        optimal_fiber_length: 0.1099601289009815
-        tendon_slack_length: 0.30982314799957655
+        max_isometric_force: 940.2029361085508
+        optimal_fiber_length: 0.10627522305703621
+        tendon_slack_length: 0.30970003914305116
         pennation_angle_at_optimal: 0.0
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -191,9 +191,9 @@ muscle_node:
       semimem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1146.644509097943
-        optimal_fiber_length: 0.08033606326245905
-        tendon_slack_length: 0.356386731048119
+        max_isometric_force: 1351.541720656042
+        optimal_fiber_length: 0.07948633032813544
+        tendon_slack_length: 0.35826878669082957
         pennation_angle_at_optimal: 0.26179939
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -210,9 +210,9 @@ muscle_node:
       bifemsh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 715.762566238157
-        optimal_fiber_length: 0.17716636907899289
-        tendon_slack_length: 0.09034158726184384
+        max_isometric_force: 843.6642417759764
+        optimal_fiber_length: 0.17091557270127591
+        tendon_slack_length: 0.08707496792357725
         pennation_angle_at_optimal: 0.40142573
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033

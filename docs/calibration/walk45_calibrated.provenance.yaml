@@ -2,7 +2,7 @@ command: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometr
   config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5
   --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml
   --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
-date: '2026-12-22T12:37:01+00:00'
+date: '2026-12-24T02:38:15+00:00'
 base_parameters: config/ceinms_lowerlimb_r.yaml
 windows:
 - trial: test/data/ceinms/data/walk45
@@ -26,11 +26,11 @@ validation:
 dofs:
 - ankle_angle_r
 - knee_angle_r
-objective: 1.3131582314790815
-data_objective: 1.3131582314790815
+objective: 1.363274581920792
+data_objective: 1.3150529918048506
 prior:
-  weight: 0.0
-  selection: given
+  weight: 0.01
+  selection: cross-validation
   start_values:
     strength.dorsiflexors: 1.0
     strength.soleus: 1.0
@@ -72,12 +72,40 @@ prior:
     optimal_fiber_length.semimem_r: 1.0
     optimal_fiber_length.bifemsh_r: 1.0
     delay: 0.1
-  cross_validation: null
+  cross_validation:
+    folds:
+    - walk45 8-10.5 s
+    - walk45 22-24.5 s
+    - walk45 36-38.5 s
+    - walk45 50-52.5 s
+    generations: 30
+    held_out_objective:
+      0.0:
+      - 0.56736
+      - 0.441313
+      - 0.43774
+      - 0.403788
+      0.01:
+      - 0.52088
+      - 0.452447
+      - 0.425797
+      - 0.426762
+      0.1:
+      - 0.505486
+      - 0.49328
+      - 0.454239
+      - 0.429997
+      1.0:
+      - 0.637377
+      - 0.557635
+      - 0.501675
+      - 0.552882
+    chosen: 0.01
 optimiser: cma
 seed: 1
 generations: 300
 evaluations: 4800
-seconds: 54.22
+seconds: 61.97
 workers: 2
 geometry:
   source: geometry file
@@ -194,583 +222,584 @@ emg_rest:
       vas_lat_r: 0.0
       vas_med_r: 0.00401216
 activation:
-  delay_s: 0.15256146829736209
+  delay_s: 0.15445640939909794
   C1: -0.5
   C2: -0.5
   shape_factor:
-    tib_ant_r: -0.39708659746604846
-    soleus_r: -2.9984680746274273
-    med_gas_r: -0.27322553190337207
-    lat_gas_r: -0.5838623875849578
-    rect_fem_r: -2.204958906621988
-    vas_med_r: -0.011376648720399896
-    vas_int_r: -0.007294772442733688
-    vas_lat_r: -0.06495563128607351
-    bifemlh_r: -2.997366332847487
-    semimem_r: -0.004020318442196302
-    bifemsh_r: -1.088106266700768
+    tib_ant_r: -1.3547808827158956
+    soleus_r: -2.9988148233209735
+    med_gas_r: -0.24993791514305208
+    lat_gas_r: -0.850826521831197
+    rect_fem_r: -1.9314061437004673
+    vas_med_r: -0.0015616793851762623
+    vas_int_r: -0.00770246906014016
+    vas_lat_r: -0.2505985928175094
+    bifemlh_r: -2.125987913986667
+    semimem_r: -0.0056606284191182965
+    bifemsh_r: -0.16945974554486787
 calibrated:
-  strength.dorsiflexors: 0.9117306866112864
-  strength.soleus: 1.144199773098157
-  strength.gastrocnemii: 1.498501254406966
-  strength.rectus_femoris: 1.1747836076604061
-  strength.vasti: 0.5012670753446006
-  strength.hamstrings: 0.7354005102626505
-  shape_factor.tib_ant_r: -0.39708659746604846
-  shape_factor.soleus_r: -2.9984680746274273
-  shape_factor.med_gas_r: -0.27322553190337207
-  shape_factor.lat_gas_r: -0.5838623875849578
-  shape_factor.rect_fem_r: -2.204958906621988
-  shape_factor.vas_med_r: -0.011376648720399896
-  shape_factor.vas_int_r: -0.007294772442733688
-  shape_factor.vas_lat_r: -0.06495563128607351
-  shape_factor.bifemlh_r: -2.997366332847487
-  shape_factor.semimem_r: -0.004020318442196302
-  shape_factor.bifemsh_r: -1.088106266700768
-  tendon_slack_length.tib_ant_r: 1.043960205161832
-  tendon_slack_length.soleus_r: 1.0499879125551306
-  tendon_slack_length.med_gas_r: 1.0495237887893076
-  tendon_slack_length.lat_gas_r: 0.9500000506099205
-  tendon_slack_length.rect_fem_r: 1.0136510919461907
-  tendon_slack_length.vas_med_r: 1.0476586974642061
-  tendon_slack_length.vas_int_r: 1.0489995350931458
-  tendon_slack_length.vas_lat_r: 1.049872987586619
-  tendon_slack_length.bifemlh_r: 1.0120171415038062
-  tendon_slack_length.semimem_r: 0.9506663159209203
-  tendon_slack_length.bifemsh_r: 0.9762260053637907
-  optimal_fiber_length.tib_ant_r: 0.9984290101058174
-  optimal_fiber_length.soleus_r: 1.0120441970381322
-  optimal_fiber_length.med_gas_r: 1.009661359198769
-  optimal_fiber_length.lat_gas_r: 0.9754700950462315
-  optimal_fiber_length.rect_fem_r: 0.9899407424503656
-  optimal_fiber_length.vas_med_r: 1.0193879891717434
-  optimal_fiber_length.vas_int_r: 1.017896968506155
-  optimal_fiber_length.vas_lat_r: 1.0068742713934218
-  optimal_fiber_length.bifemlh_r: 1.0165878809470954
-  optimal_fiber_length.semimem_r: 0.9893054305418866
-  optimal_fiber_length.bifemsh_r: 1.0189849104594404
-  delay: 0.15256146829736209
+  strength.dorsiflexors: 0.5728096589267755
+  strength.soleus: 1.1452931604598038
+  strength.gastrocnemii: 1.4999019593157263
+  strength.rectus_femoris: 1.2616565919342686
+  strength.vasti: 0.5008476849278539
+  strength.hamstrings: 0.8408227836858525
+  shape_factor.tib_ant_r: -1.3547808827158956
+  shape_factor.soleus_r: -2.9988148233209735
+  shape_factor.med_gas_r: -0.24993791514305208
+  shape_factor.lat_gas_r: -0.850826521831197
+  shape_factor.rect_fem_r: -1.9314061437004673
+  shape_factor.vas_med_r: -0.0015616793851762623
+  shape_factor.vas_int_r: -0.00770246906014016
+  shape_factor.vas_lat_r: -0.2505985928175094
+  shape_factor.bifemlh_r: -2.125987913986667
+  shape_factor.semimem_r: -0.0056606284191182965
+  shape_factor.bifemsh_r: -0.16945974554486787
+  tendon_slack_length.tib_ant_r: 1.0079888721965815
+  tendon_slack_length.soleus_r: 1.049889947301776
+  tendon_slack_length.med_gas_r: 1.0484691740262282
+  tendon_slack_length.lat_gas_r: 0.9500013133946353
+  tendon_slack_length.rect_fem_r: 1.0097703149521688
+  tendon_slack_length.vas_med_r: 1.0418807917998087
+  tendon_slack_length.vas_int_r: 1.0425624917103826
+  tendon_slack_length.vas_lat_r: 1.0480362885763037
+  tendon_slack_length.bifemlh_r: 0.950847539973168
+  tendon_slack_length.semimem_r: 0.9511897623831881
+  tendon_slack_length.bifemsh_r: 1.001710918300272
+  optimal_fiber_length.tib_ant_r: 1.0074922075715262
+  optimal_fiber_length.soleus_r: 1.0226297941065472
+  optimal_fiber_length.med_gas_r: 0.9967237889947991
+  optimal_fiber_length.lat_gas_r: 0.9765886118702914
+  optimal_fiber_length.rect_fem_r: 1.006512164896261
+  optimal_fiber_length.vas_med_r: 1.010232356549474
+  optimal_fiber_length.vas_int_r: 0.9915886018243468
+  optimal_fiber_length.vas_lat_r: 0.9828064460447803
+  optimal_fiber_length.bifemlh_r: 0.9965080517810615
+  optimal_fiber_length.semimem_r: 0.9989204044713321
+  optimal_fiber_length.bifemsh_r: 1.0141307400343271
+  delay: 0.15445640939909794
 identifiability:
 - name: strength.dorsiflexors
-  value: 0.9117306866112864
+  value: 0.5728096589267755
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 0.23114084632304896
-  spread: 4.3221211981489684
-  spread_alone: 0.33541810493276103
-  partner: null
-  cma_sd: 0.0264611307824862
+  curvature: 0.5235666190001093
+  spread: 2.4658702144642275
+  spread_alone: 0.22310692936843007
+  partner: shape_factor.tib_ant_r
+  cma_sd: 0.033177758208288916
   undetermined: true
 - name: strength.soleus
-  value: 1.144199773098157
+  value: 1.1452931604598038
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 2.4665136464984965
-  spread: 2.076381403299222
-  spread_alone: 0.10267934489150712
+  curvature: 2.413399774699588
+  spread: 2.117093236678938
+  spread_alone: 0.1039164734300421
   partner: shape_factor.soleus_r
-  cma_sd: 0.020925001205048834
+  cma_sd: 0.02625366040104449
   undetermined: true
 - name: strength.gastrocnemii
-  value: 1.498501254406966
+  value: 1.4999019593157263
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: upper
-  curvature: 4.992503192532181
-  spread: 1.8050425309213933
-  spread_alone: 0.07217149055111302
+  curvature: 5.079944164958726
+  spread: 1.7514225480686676
+  spread_alone: 0.07162581296860253
   partner: null
-  cma_sd: 0.02194127284017385
+  cma_sd: 0.026648828117689805
   undetermined: true
 - name: strength.rectus_femoris
-  value: 1.1747836076604061
+  value: 1.2616565919342686
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 2.041301964003705
-  spread: 2.7548895654099
-  spread_alone: 0.11286810246341322
+  curvature: 1.7207521124023564
+  spread: 2.7454907965944413
+  spread_alone: 0.12306650810722636
   partner: shape_factor.rect_fem_r
-  cma_sd: 0.02595686534616102
+  cma_sd: 0.029651742263696983
   undetermined: true
 - name: strength.vasti
-  value: 0.5012670753446006
+  value: 0.5008476849278539
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: lower
-  curvature: 2.811225297930869
-  spread: 1.3118215550848982
-  spread_alone: 0.09617828402437716
+  curvature: 3.0389644197019385
+  spread: 1.2737255641569984
+  spread_alone: 0.09260538168600516
   partner: null
-  cma_sd: 0.02048971642971921
+  cma_sd: 0.023786347840639405
   undetermined: true
 - name: strength.hamstrings
-  value: 0.7354005102626505
+  value: 0.8408227836858525
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 4.4793784689936444
-  spread: 1.360022551812586
-  spread_alone: 0.07619315749370871
-  partner: shape_factor.bifemlh_r
-  cma_sd: 0.02016047295219614
+  curvature: 3.3850933190265318
+  spread: 1.3267202055318805
+  spread_alone: 0.08774324885988172
+  partner: null
+  cma_sd: 0.02366889655521915
   undetermined: true
 - name: shape_factor.tib_ant_r
-  value: -0.39708659746604846
+  value: -1.3547808827158956
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.23346753635213663
-  spread: 3.4511768919452597
-  spread_alone: 0.33374256561878735
-  partner: null
-  cma_sd: 0.027348544280674913
+  curvature: 0.13905148462444877
+  spread: 3.966247036320279
+  spread_alone: 0.432923557666656
+  partner: strength.dorsiflexors
+  cma_sd: 0.03714801475795817
   undetermined: true
 - name: shape_factor.soleus_r
-  value: -2.9984680746274273
+  value: -2.9988148233209735
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: lower
-  curvature: 1.6793921462389838
-  spread: 2.113645854625696
-  spread_alone: 0.12443678774081116
+  curvature: 1.6494613435315828
+  spread: 2.132945819363313
+  spread_alone: 0.12569788283230687
   partner: strength.soleus
-  cma_sd: 0.025146338143322792
+  cma_sd: 0.030619420851109705
   undetermined: true
 - name: shape_factor.med_gas_r
-  value: -0.27322553190337207
+  value: -0.24993791514305208
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 4.674066146678365
-  spread: 1.1096779827441676
-  spread_alone: 0.07458945318954179
+  curvature: 4.813358242448094
+  spread: 1.1094597791241188
+  spread_alone: 0.07358256805505128
   partner: null
-  cma_sd: 0.020636016792812347
+  cma_sd: 0.026266604529217433
   undetermined: true
 - name: shape_factor.lat_gas_r
-  value: -0.5838623875849578
+  value: -0.850826521831197
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.1510261301332016
-  spread: 1.707735376689281
-  spread_alone: 0.4149528992642274
+  curvature: 0.17205935361730723
+  spread: 1.6269000975932084
+  spread_alone: 0.3891884025802061
   partner: null
-  cma_sd: 0.026282385355065017
+  cma_sd: 0.030839965028704668
   undetermined: true
 - name: shape_factor.rect_fem_r
-  value: -2.204958906621988
+  value: -1.9314061437004673
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 1.934496957389878
-  spread: 2.7160923281184384
-  spread_alone: 0.11594200995427094
+  curvature: 2.117773072483568
+  spread: 2.35296584928394
+  spread_alone: 0.11093263342259412
   partner: strength.rectus_femoris
-  cma_sd: 0.022918572659403252
+  cma_sd: 0.03098367958254532
   undetermined: true
 - name: shape_factor.vas_med_r
-  value: -0.011376648720399896
+  value: -0.0015616793851762623
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.23637597440375074
-  spread: 4.6499785840983865
-  spread_alone: 0.33168297825779025
+  curvature: 0.24188397795457023
+  spread: 3.3417752509446506
+  spread_alone: 0.32824300709849147
   partner: null
-  cma_sd: 0.024931081116369765
+  cma_sd: 0.03193383429567804
   undetermined: true
 - name: shape_factor.vas_int_r
-  value: -0.007294772442733688
+  value: -0.00770246906014016
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.1366257316381652
-  spread: 6.565145412682125
-  spread_alone: 0.4362732650839901
+  curvature: 0.14848959624260014
+  spread: 3.466440616857513
+  spread_alone: 0.4189392207777389
   partner: null
-  cma_sd: 0.028660049445759783
+  cma_sd: 0.03004326458945606
   undetermined: true
 - name: shape_factor.vas_lat_r
-  value: -0.06495563128607351
+  value: -0.2505985928175094
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.07682753995019082
-  spread: 3.3989737696413505
-  spread_alone: 0.5817901804819657
+  curvature: 0.08618202270469616
+  spread: 2.958177724843717
+  spread_alone: 0.5499088288143771
   partner: null
-  cma_sd: 0.028009898970567583
+  cma_sd: 0.03236183091900834
   undetermined: true
 - name: shape_factor.bifemlh_r
-  value: -2.997366332847487
+  value: -2.125987913986667
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: lower
-  curvature: 0.2431066261880978
-  spread: 4.68117329272545
-  spread_alone: 0.3270592619178548
-  partner: strength.hamstrings
-  cma_sd: 0.025826459349633145
+  at_bound: null
+  curvature: 0.259226594380483
+  spread: 3.3238263842820475
+  spread_alone: 0.31707299626652413
+  partner: null
+  cma_sd: 0.032739134479231054
   undetermined: true
 - name: shape_factor.semimem_r
-  value: -0.004020318442196302
+  value: -0.0056606284191182965
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.4763028773205597
-  spread: 1.40751172268055
-  spread_alone: 0.23365939503341082
+  curvature: 0.622595819097229
+  spread: 1.1419524461822774
+  spread_alone: 0.20459543237727623
   partner: null
-  cma_sd: 0.03066158723294008
+  cma_sd: 0.029154935098096146
   undetermined: true
 - name: shape_factor.bifemsh_r
-  value: -1.088106266700768
+  value: -0.16945974554486787
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.14400424420052793
-  spread: 3.6490968590575426
-  spread_alone: 0.4249493843582663
+  curvature: 0.1287147479036222
+  spread: 3.4908474498357642
+  spread_alone: 0.44997136630981804
   partner: null
-  cma_sd: 0.028867248464789302
+  cma_sd: 0.0318321133692485
   undetermined: true
 - name: tendon_slack_length.tib_ant_r
-  value: 1.043960205161832
+  value: 1.0079888721965815
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.019060620060087748
-  spread: 9.475372803528417
-  spread_alone: 1.168036295394863
+  curvature: 0.01087404247333298
+  spread: 9.819994831810956
+  spread_alone: 1.5481160788322028
   partner: null
-  cma_sd: 0.027387989448101294
+  cma_sd: 0.033461810681355036
   undetermined: true
 - name: tendon_slack_length.soleus_r
-  value: 1.0499879125551306
+  value: 1.049889947301776
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: upper
-  curvature: 1.1872940786871602
-  spread: 1.076257597991405
-  spread_alone: 0.1479945421704219
+  curvature: 1.1915404506985658
+  spread: 1.0653978719152835
+  spread_alone: 0.147891985162016
   partner: null
-  cma_sd: 0.024751668684659053
+  cma_sd: 0.035368766497493015
   undetermined: true
 - name: tendon_slack_length.med_gas_r
-  value: 1.0495237887893076
+  value: 1.0484691740262282
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: upper
-  curvature: 3.510451548991587
-  spread: 1.4123868071379124
-  spread_alone: 0.086068326523708
+  at_bound: null
+  curvature: 3.3109343820991866
+  spread: 1.3912733561475212
+  spread_alone: 0.08872045223866484
   partner: null
-  cma_sd: 0.02211262040444611
+  cma_sd: 0.027711297226548175
   undetermined: true
 - name: tendon_slack_length.lat_gas_r
-  value: 0.9500000506099205
+  value: 0.9500013133946353
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 8.768093984207356
-  spread: 1.2169348858527607
-  spread_alone: 0.054459324769400144
+  curvature: 8.496767405598861
+  spread: 1.215178078269788
+  spread_alone: 0.05538245060789947
   partner: optimal_fiber_length.lat_gas_r
-  cma_sd: 0.019704200908906865
+  cma_sd: 0.025294613424998055
   undetermined: true
 - name: tendon_slack_length.rect_fem_r
-  value: 1.0136510919461907
+  value: 1.0097703149521688
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.9588861083265727
-  spread: 1.7267427177558787
-  spread_alone: 0.16468018151039635
-  partner: null
-  cma_sd: 0.025597899819041273
+  curvature: 0.9557160768949433
+  spread: 1.782127177240345
+  spread_alone: 0.1651332726449986
+  partner: optimal_fiber_length.rect_fem_r
+  cma_sd: 0.027330044130237204
   undetermined: true
 - name: tendon_slack_length.vas_med_r
-  value: 1.0476586974642061
+  value: 1.0418807917998087
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.00650961138546503
-  spread: 9.798818686983433
-  spread_alone: 1.9986986502169473
+  curvature: 0.006671040893794332
+  spread: 9.102525599194355
+  spread_alone: 1.9765246379480192
   partner: null
-  cma_sd: 0.025288272537651906
+  cma_sd: 0.03333032077475921
   undetermined: true
 - name: tendon_slack_length.vas_int_r
-  value: 1.0489995350931458
+  value: 1.0425624917103826
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.0055976439877288885
-  spread: 6.521315567271399
-  spread_alone: 2.1553718852552435
+  curvature: 0.010358376533397298
+  spread: 3.8033487556128707
+  spread_alone: 1.5861826196398536
   partner: null
-  cma_sd: 0.026965984738162273
+  cma_sd: 0.034502272683433144
   undetermined: true
 - name: tendon_slack_length.vas_lat_r
-  value: 1.049872987586619
+  value: 1.0480362885763037
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: upper
-  curvature: 0.006955188804590603
-  spread: 4.591621544769545
-  spread_alone: 1.9336167013308365
-  partner: null
-  cma_sd: 0.03067198308366648
+  at_bound: null
+  curvature: 0.017126485130745134
+  spread: 3.0585543565374205
+  spread_alone: 1.2335731639578429
+  partner: optimal_fiber_length.vas_lat_r
+  cma_sd: 0.034605440081652214
   undetermined: true
 - name: tendon_slack_length.bifemlh_r
-  value: 1.0120171415038062
+  value: 0.950847539973168
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: null
-  curvature: 0.003856324077235505
-  spread: 7.057867706273169
-  spread_alone: 2.596797524603612
+  at_bound: lower
+  curvature: 0.048000351269638954
+  spread: 3.0242298180359555
+  spread_alone: 0.7368461623773239
   partner: null
-  cma_sd: 0.02906054701629094
+  cma_sd: 0.03267390791399833
   undetermined: true
 - name: tendon_slack_length.semimem_r
-  value: 0.9506663159209203
+  value: 0.9511897623831881
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: lower
-  curvature: 0.15658869068147774
-  spread: 2.1351418523928243
-  spread_alone: 0.40751598994642063
+  at_bound: null
+  curvature: 0.17412462487539757
+  spread: 2.0329915556196747
+  spread_alone: 0.38687345934353967
   partner: null
-  cma_sd: 0.029499816815698514
+  cma_sd: 0.03784760881642289
   undetermined: true
 - name: tendon_slack_length.bifemsh_r
-  value: 0.9762260053637907
+  value: 1.001710918300272
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 4.7775056981847635e-05
-  spread: 9.997603364754228
-  spread_alone: 23.330510597545867
+  curvature: 3.426194931064524e-05
+  spread: 9.998489590189251
+  spread_alone: 27.579919844919534
   partner: null
-  cma_sd: 0.03238364131459747
+  cma_sd: 0.03303684167581048
   undetermined: true
 - name: optimal_fiber_length.tib_ant_r
-  value: 0.9984290101058174
+  value: 1.0074922075715262
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00036481721283560567
-  spread: 9.94943938531808
-  spread_alone: 8.44281338395598
+  curvature: 0.0002543150310588606
+  spread: 9.971588124103192
+  spread_alone: 10.123088159138941
   partner: null
-  cma_sd: 0.027861799247533334
+  cma_sd: 0.033765973997379746
   undetermined: true
 - name: optimal_fiber_length.soleus_r
-  value: 1.0120441970381322
+  value: 1.0226297941065472
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.004327846977195232
-  spread: 9.49202266697048
-  spread_alone: 2.4512573117164838
+  curvature: 0.004215680949701964
+  spread: 9.508723727828537
+  spread_alone: 2.486366616999636
   partner: null
-  cma_sd: 0.03351858416031516
+  cma_sd: 0.034799660992821974
   undetermined: true
 - name: optimal_fiber_length.med_gas_r
-  value: 1.009661359198769
+  value: 0.9967237889947991
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.008978481462142598
-  spread: 8.797936422583794
-  spread_alone: 1.701858332348178
+  curvature: 0.00894439389328576
+  spread: 8.700205580799821
+  spread_alone: 1.7069609093097498
   partner: null
-  cma_sd: 0.028333288433256165
+  cma_sd: 0.03434740777614987
   undetermined: true
 - name: optimal_fiber_length.lat_gas_r
-  value: 0.9754700950462315
+  value: 0.9765886118702914
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
-  at_bound: lower
-  curvature: 0.12224509617911608
-  spread: 9.74189570145797
-  spread_alone: 0.4612210574612465
+  at_bound: null
+  curvature: 0.11814262586312844
+  spread: 9.736477648958545
+  spread_alone: 0.4696731399384409
   partner: tendon_slack_length.lat_gas_r
-  cma_sd: 0.025220865093326605
+  cma_sd: 0.03696910973143497
   undetermined: true
 - name: optimal_fiber_length.rect_fem_r
-  value: 0.9899407424503656
+  value: 1.006512164896261
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.04562772243433153
-  spread: 8.447121256682003
-  spread_alone: 0.7549365550144135
-  partner: null
-  cma_sd: 0.029291269081360632
+  curvature: 0.04500612771503572
+  spread: 8.788033045782516
+  spread_alone: 0.7609624198290302
+  partner: tendon_slack_length.rect_fem_r
+  cma_sd: 0.030006282478291534
   undetermined: true
 - name: optimal_fiber_length.vas_med_r
-  value: 1.0193879891717434
+  value: 1.010232356549474
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0004402806637495855
-  spread: 9.938203028084748
-  spread_alone: 7.685286181223651
+  curvature: 0.0006447373195663039
+  spread: 9.44060629149418
+  spread_alone: 6.357811229585686
   partner: null
-  cma_sd: 0.02676620259005179
+  cma_sd: 0.03523376978677567
   undetermined: true
 - name: optimal_fiber_length.vas_int_r
-  value: 1.017896968506155
+  value: 0.9915886018243468
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0009336776053430093
-  spread: 6.829706608791962
-  spread_alone: 5.277477365782079
+  curvature: 0.004065326726495152
+  spread: 3.4737538296194166
+  spread_alone: 2.531927735444192
   partner: null
-  cma_sd: 0.028397931032262676
+  cma_sd: 0.038180655183502735
   undetermined: true
 - name: optimal_fiber_length.vas_lat_r
-  value: 1.0068742713934218
+  value: 0.9828064460447803
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0019488349843843887
-  spread: 4.432220254483516
-  spread_alone: 3.652896076267774
-  partner: null
-  cma_sd: 0.026234126020039897
+  curvature: 0.00438782601920651
+  spread: 5.731352513528213
+  spread_alone: 2.4371055248032065
+  partner: tendon_slack_length.vas_lat_r
+  cma_sd: 0.03202385427617578
   undetermined: true
 - name: optimal_fiber_length.bifemlh_r
-  value: 1.0165878809470954
+  value: 0.9965080517810615
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00010736717225284119
-  spread: 9.902396787208655
-  spread_alone: 15.562848612521732
+  curvature: 0.0015432172033094328
+  spread: 9.82510450313233
+  spread_alone: 4.109467079866366
   partner: null
-  cma_sd: 0.026733175173094658
+  cma_sd: 0.03248070521917099
   undetermined: true
 - name: optimal_fiber_length.semimem_r
-  value: 0.9893054305418866
+  value: 0.9989204044713321
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.002273777980598655
-  spread: 9.888762820824947
-  spread_alone: 3.3818226010782735
+  curvature: 0.0024448602569294444
+  spread: 9.895988485273696
+  spread_alone: 3.264916008812959
   partner: null
-  cma_sd: 0.025948510284167968
+  cma_sd: 0.03505362062365632
   undetermined: true
 - name: optimal_fiber_length.bifemsh_r
-  value: 1.0189849104594404
+  value: 1.0141307400343271
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 3.398137266262308e-05
-  spread: 9.996315893817204
-  spread_alone: 27.663325790623496
+  curvature: 2.3500943487124804e-05
+  spread: 9.998145224291394
+  spread_alone: 33.30093171889241
   partner: null
-  cma_sd: 0.026018406276446145
+  cma_sd: 0.03132510445095253
   undetermined: true
 - name: delay
-  value: 0.15256146829736209
+  value: 0.15445640939909794
   bounds:
   - 0.0
   - 0.25
   prior: 0.1
   at_bound: null
-  curvature: 89.33558795735527
-  spread: 0.03227930058438911
-  spread_alone: 0.01706131889307093
+  curvature: 88.60325287715298
+  spread: 0.03210921904952233
+  spread_alone: 0.01715039790746836
   partner: null
-  cma_sd: 0.007298000800825452
+  cma_sd: 0.00879389662633136
   undetermined: false
 seconds_by_stage:
-  calibration: 54.22
-  identifiability: 0.5
+  cross_validation: 45.1
+  calibration: 61.97
+  identifiability: 0.52

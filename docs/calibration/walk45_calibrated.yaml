@@ -1,5 +1,5 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-22T12:37:01+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
-# Objective 1.31316 after 4800 evaluations (cma, seed 1); activation delay 0.1526 s and shape factors in walk45_calibrated.provenance.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-24T02:38:15+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
+# Objective 1.36327 after 4800 evaluations (cma, seed 1); activation delay 0.1545 s and shape factors in walk45_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:
     rate_hz: 1000.0
@@ -20,9 +20,9 @@ muscle_node:
       tib_ant_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 825.1162713832142
-        optimal_fiber_length: 0.09784604299037011
-        tendon_slack_length: 0.23280312575108852
+        max_isometric_force: 518.3927413287319
+        optimal_fiber_length: 0.09873423634200958
+        tendon_slack_length: 0.22478151849983768
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -39,9 +39,9 @@ muscle_node:
       soleus_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 4060.7649947253594
-        optimal_fiber_length: 0.05060220985190661
-        tendon_slack_length: 0.26249697813878264
+        max_isometric_force: 4064.6454264718436
+        optimal_fiber_length: 0.05113148970532736
+        tendon_slack_length: 0.262472486825444
         pennation_angle_at_optimal: 0.43633231
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -58,9 +58,9 @@ muscle_node:
       med_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 2334.6649543660533
-        optimal_fiber_length: 0.06057968155192614
-        tendon_slack_length: 0.40931427762783
+        max_isometric_force: 2336.8472526139017
+        optimal_fiber_length: 0.059803427339687944
+        tendon_slack_length: 0.408902977870229
         pennation_angle_at_optimal: 0.29670597
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -77,9 +77,9 @@ muscle_node:
       lat_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1023.4763567599578
-        optimal_fiber_length: 0.062430086082958816
-        tendon_slack_length: 0.36100001923176983
+        max_isometric_force: 1024.4330382126411
+        optimal_fiber_length: 0.06250167115969865
+        tendon_slack_length: 0.36100049908996146
         pennation_angle_at_optimal: 0.13962634
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -96,9 +96,9 @@ muscle_node:
       rect_fem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1373.3220373550148
-        optimal_fiber_length: 0.11285324463934168
-        tendon_slack_length: 0.31423183850331915
+        max_isometric_force: 1474.87655597116
+        optimal_fiber_length: 0.11474238679817375
+        tendon_slack_length: 0.31302879763517233
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -115,9 +115,9 @@ muscle_node:
       vas_med_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 648.6395954959131
-        optimal_fiber_length: 0.09072553103628517
-        tendon_slack_length: 0.13200499588048997
+        max_isometric_force: 648.096904296643
+        optimal_fiber_length: 0.08991067973290318
+        tendon_slack_length: 0.1312769797667759
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -134,9 +134,9 @@ muscle_node:
       vas_int_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 684.2295578453798
-        optimal_fiber_length: 0.08855703626003547
-        tendon_slack_length: 0.14266393677266784
+        max_isometric_force: 683.6570899265206
+        optimal_fiber_length: 0.08626820835871817
+        tendon_slack_length: 0.14178849887261205
         pennation_angle_at_optimal: 0.05235988
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -153,9 +153,9 @@ muscle_node:
       vas_lat_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 937.8706979697477
-        optimal_fiber_length: 0.08457743879704743
-        tendon_slack_length: 0.16483005905109918
+        max_isometric_force: 937.0860185000147
+        optimal_fiber_length: 0.08255574146776155
+        tendon_slack_length: 0.1645416973064797
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -172,9 +172,9 @@ muscle_node:
       bifemlh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 658.9188571953349
-        optimal_fiber_length: 0.1108080790232334
-        tendon_slack_length: 0.3299175881302408
+        max_isometric_force: 753.3772141825239
+        optimal_fiber_length: 0.1086193776441357
+        tendon_slack_length: 0.30997629803125276
         pennation_angle_at_optimal: 0.0
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -191,9 +191,9 @@ muscle_node:
       semimem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 947.1958572182939
-        optimal_fiber_length: 0.07914443444335093
-        tendon_slack_length: 0.34128920741561036
+        max_isometric_force: 1082.979745387378
+        optimal_fiber_length: 0.07991363235770657
+        tendon_slack_length: 0.3414771246955645
         pennation_angle_at_optimal: 0.26179939
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -210,9 +210,9 @@ muscle_node:
       bifemsh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 591.262010251171
-        optimal_fiber_length: 0.17628438950948316
-        tendon_slack_length: 0.08688411447737737
+        max_isometric_force: 676.0215180834255
+        optimal_fiber_length: 0.17544461802593858
+        tendon_slack_length: 0.0891522717287242
         pennation_angle_at_optimal: 0.40142573
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033

@@ -12,9 +12,12 @@ seeded run gives the same result on any number of workers.
 With prior_weight lambda > 0 each candidate's value is J_lambda = J + lambda prior(x) (problem.py);
 the Result keeps both. select_prior_weight chooses lambda by leave-one-window-out cross-validation
 on the calibration windows: for each lambda of a grid and each window k, calibrate on the other
-windows (J_lambda, the same optimiser and seed, its own number of generations), and score J (no prior) on window k;
-the lambda with the smallest sum of held-out J (each window's times its task weight) wins (a tie
-goes to the larger lambda).
+windows (J_lambda, CMA-ES with the run's seed, its own number of generations), and score J (no
+prior) on window k; the lambda with the smallest sum of held-out J (each window's times its task
+weight) wins (a tie goes to the larger lambda). The grid's fits run in lockstep: each generation
+evaluates the populations of every fold and lambda in one round of tasks (each window only for
+the fits that calibrate on it), so the cross-validation costs its evaluations, not one round of
+tasks per fit and generation; each fit is the one optimise() would give alone.
 """
 
 from __future__ import annotations
@@ -55,15 +58,22 @@ class PopulationEvaluator:
         self.chunks = max(1, int(chunks))
         self.evaluations = 0
 
-    def terms(self, population: np.ndarray) -> np.ndarray:
-        """windows x P x (dofs + 1) objective terms."""
+    def terms(self, population: np.ndarray, needed=None) -> np.ndarray:
+        """windows x P x (dofs + 1) objective terms; needed (windows x P, bool): only those window
+        and candidate pairs are evaluated (the others NaN)."""
         population = np.atleast_2d(population)
-        parts = np.array_split(np.arange(population.shape[0]), min(self.chunks, population.shape[0]))
-        items = [(w, population[idx]) for w in range(self.n_windows) for idx in parts]
+        p = population.shape[0]
+        needed = np.ones((self.n_windows, p), bool) if needed is None else np.asarray(needed, bool)
+        items, where = [], []
+        for w in range(self.n_windows):
+            rows = np.flatnonzero(needed[w])
+            for idx in np.array_split(rows, min(self.chunks, rows.size)) if rows.size else ():
+                items.append((w, population[idx]))
+                where.append((w, idx))
         results = self.runner.map(evaluate_task, items, problem=self._problem, windows=self._windows)
-        self.evaluations += population.shape[0]
-        out = np.empty((self.n_windows, population.shape[0], len(self.problem.dofs) + 1))
-        for (w, _), idx, r in zip(items, [p for _ in range(self.n_windows) for p in parts], results):
+        self.evaluations += p
+        out = np.full((self.n_windows, p, len(self.problem.dofs) + 1), np.nan)
+        for (w, idx), r in zip(where, results):
             out[w, idx] = r
         return out
 
@@ -88,6 +98,64 @@ def _physical(problem: Problem, z: np.ndarray) -> np.ndarray:
 def _unit(problem: Problem, x: np.ndarray) -> np.ndarray:
     span = np.where(problem.upper > problem.lower, problem.upper - problem.lower, 1.0)
     return (x - problem.lower) / span
+
+
+class CmaRun:
+    """One seeded CMA-ES run in the unit cube of problem's bounds, stepped by the caller: ask() a
+    generation (physical units), tell() its values; best, its J without the prior, the history.
+    The `cma` package draws from NumPy's global generator, which its seed option seeds: each run
+    keeps that generator's state as its own, so runs stepped together sample as each would alone."""
+
+    def __init__(self, problem: Problem, generations: int, popsize: int, seed: int):
+        import cma
+
+        self.problem, self.generations = problem, generations
+        outer = np.random.get_state()
+        self.es = cma.CMAEvolutionStrategy(
+            _unit(problem, problem.initial),
+            0.25,
+            {
+                "bounds": [0.0, 1.0],
+                "popsize": popsize,
+                "seed": seed + 1,
+                "verbose": -9,
+                "maxiter": generations,
+                "tolfun": 1e-10,
+                "tolx": 1e-8,
+            },
+        )
+        self._random = np.random.get_state()
+        np.random.set_state(outer)
+        self.best = (np.inf, problem.initial.copy(), np.inf)  # (value, x, data objective)
+        self.history: list = []  # best value so far per generation
+        self._zs = None
+
+    def done(self) -> bool:
+        return bool(self.es.stop()) or len(self.history) >= self.generations
+
+    def _own_random(self, step):
+        outer = np.random.get_state()
+        np.random.set_state(self._random)
+        try:
+            return step()
+        finally:
+            self._random = np.random.get_state()
+            np.random.set_state(outer)
+
+    def ask(self) -> np.ndarray:
+        self._zs = np.array(self._own_random(self.es.ask))
+        return np.array([_physical(self.problem, z) for z in self._zs])
+
+    def tell(self, population: np.ndarray, values: np.ndarray, data: np.ndarray) -> None:
+        self._own_random(lambda: self.es.tell(list(self._zs), values.tolist()))
+        i = int(np.argmin(values))
+        if values[i] < self.best[0]:
+            self.best = (float(values[i]), population[i].copy(), float(data[i]))
+        self.history.append(self.best[0])
+
+    @property
+    def spread(self) -> np.ndarray:
+        return np.asarray(self.es.stds, float)
 
 
 def optimise(
@@ -121,28 +189,13 @@ def optimise(
 
     z0 = _unit(problem, problem.initial)
     if method == "cma":
-        import cma
-
-        es = cma.CMAEvolutionStrategy(
-            z0,
-            0.25,
-            {
-                "bounds": [0.0, 1.0],
-                "popsize": popsize,
-                "seed": seed + 1,
-                "verbose": -9,
-                "maxiter": generations,
-                "tolfun": 1e-10,
-                "tolx": 1e-8,
-            },
-        )
-        while not es.stop() and len(history) < generations:
-            zs = np.array(es.ask())
-            population = np.array([_physical(problem, z) for z in zs])
+        run = CmaRun(problem, generations, popsize, seed)
+        while not run.done():
+            population = run.ask()
             values, data = objective(population)
-            es.tell(list(zs), values.tolist())
+            run.tell(population, values, data)
             record(population, values, data)
-        spread = np.asarray(es.stds, float)
+        spread = run.spread
     else:
         from scipy.optimize import differential_evolution
 
@@ -184,7 +237,6 @@ def select_prior_weight(
     runner,
     problem: Problem,
     windows: list,
-    method: str,
     generations: int,
     popsize: int,
     seed: int,
@@ -192,20 +244,34 @@ def select_prior_weight(
     chunks: int = 1,
     weights=None,
 ) -> tuple[float, dict]:
-    """(lambda, {lambda: [held-out J per window]}) by leave-one-window-out cross-validation (module
-    docstring); weights: per window (problem.task_weights), the held-out J's weights in the sum and
-    the other windows' in each fit. Needs at least 2 windows."""
+    """(lambda, {lambda: [held-out J per window]}) by leave-one-window-out cross-validation, the
+    fits in lockstep (module docstring); weights: per window (problem.task_weights), the held-out
+    J's weights in the sum and the other windows' in each fit. Needs at least 2 windows."""
     if len(windows) < 2:
         raise ValueError("choosing the prior weight by cross-validation needs at least 2 calibration windows")
     weights = np.ones(len(windows)) if weights is None else np.asarray(weights, float)
+    evaluate = PopulationEvaluator(runner, problem, windows, chunks)
+    fits = [(k, float(lam), CmaRun(problem, generations, popsize, seed)) for k in range(len(windows)) for lam in grid]
+    while True:
+        active = [fit for fit in fits if not fit[2].done()]
+        if not active:
+            break
+        populations = [run.ask() for _, _, run in active]
+        folds = np.concatenate([np.full(len(pop), k) for (k, _, _), pop in zip(active, populations)])
+        stacked = np.vstack(populations)
+        terms = evaluate.terms(stacked, needed=np.arange(len(windows))[:, None] != folds[None, :])
+        start = 0
+        for (k, lam, run), population in zip(active, populations):
+            rest = [i for i in range(len(windows)) if i != k]
+            data = scores(terms[rest, start : start + len(population)], weights[rest])
+            values = data + lam * prior(problem, population) if lam else data
+            run.tell(population, values, data)
+            start += len(population)
+    best = np.array([run.best[1] for _, _, run in fits])
+    held = evaluate.terms(best, needed=np.arange(len(windows))[:, None] == np.array([k for k, _, _ in fits])[None, :])
     held_out = {float(lam): [] for lam in grid}
-    for k in range(len(windows)):
-        rest = [i for i in range(len(windows)) if i != k]
-        fit = PopulationEvaluator(runner, problem, [windows[i] for i in rest], chunks, weights[rest])
-        score = PopulationEvaluator(runner, problem, [windows[k]], chunks)
-        for lam in held_out:
-            r = optimise(fit, method, generations, popsize, seed, progress=False, prior_weight=lam)
-            held_out[lam].append(float(score(r.x[None])[0]))
+    for j, (k, lam, _) in enumerate(fits):
+        held_out[lam].append(float(scores(held[[k], j : j + 1])[0]))
     totals = {lam: float(np.dot(weights, v)) for lam, v in held_out.items()}
-    best = min(totals.values())
-    return max(lam for lam, t in totals.items() if t == best), held_out
+    low = min(totals.values())
+    return max(lam for lam, t in totals.items() if t == low), held_out

@@ -24,8 +24,8 @@ its poses and L^MT, its geometry's moment arms, and as reference the recorded jo
 or --reference-topic's.
 The calibrated values, the objective and the optimisers are described in calibration/problem.py
 and calibration/optimise.py; every generation is evaluated as tasks on the TaskRunner. The
-objective may hold a prior toward the start values with weight --prior-weight (default 0: none;
-`cv` chooses it by leave-one-window-out cross-validation on the calibration windows, the two
+objective holds a prior toward the start values with weight --prior-weight (0: none; `cv`, the
+default, chooses it by leave-one-window-out cross-validation on the calibration windows, the two
 halves of a single window). After the fit, calibration/identifiability.py says of every value whether it sits at a
 bound and how well the data determine it.
 
@@ -303,16 +303,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--prior-weight",
         type=prior_weight,
-        default=0.0,
+        default="cv",
         metavar="LAMBDA|cv",
-        help="weight of the prior toward the start values (calibration/problem.py; default 0: none); cv: chosen "
-        f"among {', '.join(f'{g:g}' for g in PRIOR_GRID)} by leave-one-window-out cross-validation",
+        help="weight of the prior toward the start values (calibration/problem.py; 0: none); cv (the default): "
+        f"chosen among {', '.join(f'{g:g}' for g in PRIOR_GRID)} by leave-one-window-out cross-validation",
     )
     p.add_argument(
         "--cv-generations",
         type=int,
         metavar="N",
-        help="generations of each cross-validation fit (default: a tenth of --generations, at least 1)",
+        help="generations of each cross-validation fit, CMA-ES whatever --optimiser (default: a tenth of "
+        "--generations, at least 1)",
     )
     p.add_argument(
         "--emg-rest",
@@ -384,7 +385,6 @@ def run(args) -> dict:
                 runner,
                 problem,
                 folds,
-                args.optimiser,
                 generations,
                 args.popsize,
                 args.seed,

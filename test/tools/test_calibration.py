@@ -11,7 +11,7 @@ import yaml
 from dask_harness import LocalDaskCluster
 
 from muscle_ros.calibration import activation, ceinms, trials
-from muscle_ros.calibration.optimise import PopulationEvaluator, optimise
+from muscle_ros.calibration.optimise import PopulationEvaluator, optimise, select_prior_weight
 from muscle_ros.calibration.problem import Problem
 from muscle_ros.calibration.setup_file import DEFAULT, SetupError, load_setup
 from muscle_ros.calibration.storage import StorageError, read_storage
@@ -200,6 +200,27 @@ def test_seeded_calibration_equal_on_a_cluster_with_a_killed_worker(problem, wal
     assert result.objective == reference.objective and result.evaluations == reference.evaluations == 18
     np.testing.assert_array_equal(result.x, reference.x)
     assert reference.history[-1][1] <= reference.history[0][1]
+
+
+def test_cross_validation_in_lockstep_equals_each_fit_alone(problem, walk36):
+    """select_prior_weight runs every fold and prior weight together; each held-out J must be
+    the one of that fit run alone (optimise on the other windows, then J on the held-out one)."""
+    windows = [trials.window(walk36, 12, 12.4), trials.window(walk36, 30, 30.4), trials.window(walk36, 40, 40.4)]
+    weights = np.array([1.0, 0.5, 1.5])
+    grid = (0.0, 0.1, 1.0)
+    with TaskRunner(workers=0, progress=False) as engine:
+        chosen, held = select_prior_weight(engine, problem, windows, 3, 6, 4, grid=grid, weights=weights)
+        alone = {lam: [] for lam in grid}
+        for k in range(len(windows)):
+            rest = [i for i in range(len(windows)) if i != k]
+            fit = PopulationEvaluator(engine, problem, [windows[i] for i in rest], weights=weights[rest])
+            score = PopulationEvaluator(engine, problem, [windows[k]])
+            for lam in grid:
+                r = optimise(fit, "cma", 3, 6, 4, progress=False, prior_weight=lam)
+                alone[lam].append(float(score(r.x[None])[0]))
+    assert held == alone
+    totals = {lam: float(np.dot(weights, v)) for lam, v in alone.items()}
+    assert totals[chosen] == min(totals.values())
 
 
 def test_differential_evolution_runs_seeded(problem, walk36):
