@@ -20,6 +20,7 @@ import numpy as np
 
 from muscle_ros.core import ParameterError
 from muscle_ros.geometry import Geometry, GeometryError
+from muscle_ros.jit import jit
 from muscle_ros.runtime.input_rules import MISMATCHED_LENGTHS, NEVER, NON_FINITE, layout_of
 
 # Rejection and clamping reasons, counted in Engine.counts beside the engine's own.
@@ -36,6 +37,46 @@ def name_list(names, limit: int = 4) -> str:
     names = list(names)
     more = f" and {len(names) - limit} more" if len(names) > limit else ""
     return ", ".join(names[:limit]) + more
+
+
+@jit
+def take_joint_states(idx, pos, positions, velocities, stamp, now, rows, held, times_held, clamped, tc, max_speed):
+    """A joint_states message's coordinates idx (at pos in it) applied: non-finite ones rejected, the
+    others converted to the model's convention (rows: sign, offset, lower and upper fit bounds),
+    flagged in `clamped` when outside the fit range, their velocity given (velocities not empty)
+    or differentiated from stamps [ns] and low-passed (time constant tc [s]), clamped to
+    max_speed, and stored in held (q, qdot) with now [ns] in times_held (time, last stamp,
+    rejected). Returns the (rejected non-finite, pose outside the fit range, speed clamped) counts."""
+    sign, offset, lower, upper = rows[0], rows[1], rows[2], rows[3]
+    q, qdot = held[0], held[1]
+    time, last_stamp, rejected = times_held[0], times_held[1], times_held[2]
+    non_finite = outside = fast = 0
+    given = velocities.size > 0
+    for k in range(idx.size):
+        i, j = idx[k], pos[k]
+        if not math.isfinite(positions[j]) or (given and not math.isfinite(velocities[j])):
+            non_finite += 1
+            rejected[i] += 1
+            continue
+        x = sign[i] * positions[j] + offset[i]
+        if x < lower[i] or x > upper[i]:
+            outside += 1
+            clamped[i] = True
+        if given:
+            v = sign[i] * velocities[j]
+        else:  # backward difference of stamped positions, low-passed (first order)
+            prev = last_stamp[i]
+            dt = (stamp - prev) * 1e-9 if prev != NEVER else 0.0
+            v = qdot[i]
+            if dt > 0.0:
+                raw = min(max((x - q[i]) / dt, -max_speed), max_speed)
+                v += (1.0 - math.exp(-dt / tc)) * (raw - v)
+            last_stamp[i] = max(prev, stamp)
+        if abs(v) > max_speed:
+            fast += 1
+            v = min(max(v, -max_speed), max_speed)
+        q[i], qdot[i], time[i] = x, v, now
+    return non_finite, outside, fast
 
 
 def load_geometry(path: str, muscle_names) -> Geometry:
@@ -63,16 +104,19 @@ class JointInputs:
         self.unknown_names: dict = {}  # those names, in the order first seen (at most MAX_UNKNOWN_NAMES)
         names = geometry.coordinate_names
         self.index = {n: j for j, n in enumerate(names)}
-        self.sign = np.ones(len(names))
-        self.offset = np.zeros(len(names))
+        nq, n = len(names), len(geometry.muscle_names)
+        # packed for the compiled rules (take_joint_states): rows of `rows` the driver's sign and
+        # offset and the fit range; of `held` q and qdot (model convention); of `times_held` each
+        # coordinate's receive time and last stamp [ns] and its rejected inputs
+        self.rows = np.stack([np.ones(nq), np.zeros(nq), geometry.lower, geometry.upper])
+        self.sign, self.offset = self.rows[0], self.rows[1]
         self.set_convention(sign, offset)
         self.velocity_filter_time_constant = velocity_filter_time_constant
-        nq, n = len(names), len(geometry.muscle_names)
-        self.q = geometry.default.copy()  # model convention
-        self.qdot = np.zeros(nq)
-        self.time = np.full(nq, NEVER, np.int64)
-        self._stamp = np.full(nq, NEVER, np.int64)
-        self.rejected = np.zeros(nq, np.int64)
+        self.held = np.stack([geometry.default, np.zeros(nq)])
+        self.q, self.qdot = self.held
+        self.times_held = np.full((3, nq), NEVER, np.int64)
+        self.time, self._stamp, self.rejected = self.times_held
+        self.rejected[:] = 0
         self.spans = np.zeros((n, nq), bool)
         for i, m in enumerate(geometry.muscle_names):
             self.spans[i, [self.index[c] for c in geometry.spanned()[m]]] = True
@@ -101,7 +145,7 @@ class JointInputs:
                         f"{'+1 or -1' if what == 'sign' else 'a finite number [rad or m]'}"
                     )
                 target[self.index[name]] = float(value)
-        self.sign, self.offset = new_sign, new_offset
+        self.sign[:], self.offset[:] = new_sign, new_offset
 
     def convention(self) -> dict:
         """{coordinate: {"sign": s, "offset": o}} (the node's geometry.joints parameters)."""
@@ -145,42 +189,33 @@ class JointInputs:
             counts[MISMATCHED_LENGTHS] += 1
             return
         idx, pos = self._layout(names, counts)
-        q = positions[pos]
-        bad = ~np.isfinite(q)
-        if len(velocities):
-            bad |= ~np.isfinite(velocities[pos])
-        if bad.any():
-            counts[NON_FINITE] += int(np.count_nonzero(bad))
-            np.add.at(self.rejected, idx[bad], 1)
-        idx, q = idx[~bad], q[~bad]
-        q = self.sign[idx] * q + self.offset[idx]
-        outside = (q < self.geometry.lower[idx]) | (q > self.geometry.upper[idx])
-        if outside.any():
-            counts[POSE_CLAMPED] += int(np.count_nonzero(outside))
-            self.clamped_since_report[idx[outside]] = True
-        if len(velocities):
-            qdot = self.sign[idx] * velocities[pos][~bad]
-        else:
-            qdot = self._differentiate(idx, q, stamp_ns if stamp_ns > 0 else now_ns)
-        fast = np.abs(qdot) > MAX_JOINT_SPEED
-        if fast.any():
-            counts[SPEED_CLAMPED] += int(np.count_nonzero(fast))
-            qdot = np.clip(qdot, -MAX_JOINT_SPEED, MAX_JOINT_SPEED)
-        self.q[idx] = q
-        self.qdot[idx] = qdot
-        self.time[idx] = now_ns
+        non_finite, outside, fast = take_joint_states(
+            idx,
+            pos,
+            positions,
+            velocities,
+            stamp_ns if stamp_ns > 0 else now_ns,
+            now_ns,
+            self.rows,
+            self.held,
+            self.times_held,
+            self.clamped_since_report,
+            float(self.velocity_filter_time_constant),
+            MAX_JOINT_SPEED,
+        )
+        for key, n in ((NON_FINITE, non_finite), (POSE_CLAMPED, outside), (SPEED_CLAMPED, fast)):
+            if n:
+                counts[key] += n
 
-    def _differentiate(self, idx, q, stamp_ns):
-        """Backward difference of stamped positions, low-passed (first order)."""
-        prev = self._stamp[idx]
-        dt = (stamp_ns - prev) * 1e-9
-        fresh = (prev != NEVER) & (dt > 0.0)
-        with np.errstate(over="ignore"):
-            raw = np.where(fresh, (q - self.q[idx]) / np.where(fresh, dt, 1.0), 0.0)
-        raw = np.clip(raw, -MAX_JOINT_SPEED, MAX_JOINT_SPEED)
-        alpha = 1.0 - np.exp(-np.where(fresh, dt, 0.0) / self.velocity_filter_time_constant)
-        self._stamp[idx] = np.maximum(prev, stamp_ns)
-        return self.qdot[idx] + alpha * (raw - self.qdot[idx])
+    def compiled_state(self) -> tuple:
+        """The arrays and settings take_joint_states works on (raw_inputs.apply_batch's joint_*)."""
+        return (
+            self.rows,
+            self.held,
+            self.times_held,
+            self.clamped_since_report,
+            float(self.velocity_filter_time_constant),
+        )
 
     def unreceived(self, stale_before_ns: int) -> tuple[list, list]:
         """(coordinates some muscle spans that never arrived, those received before stale_before_ns)."""

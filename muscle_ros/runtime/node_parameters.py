@@ -205,6 +205,8 @@ def apply_changes(engine, settings: dict, values: dict) -> dict:
             engine.set_input_timeout(value)
         elif name == "velocity_filter_time_constant":
             engine.velocity_filter_time_constant = value
+            if engine.joints is not None:
+                engine.joints.velocity_filter_time_constant = value
         elif name == "max_step":
             engine.bank.max_step = value
         elif name in WEIGHTS and engine.tracking is not None:

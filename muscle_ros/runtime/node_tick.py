@@ -10,7 +10,7 @@ import numpy as np
 
 from muscle_ros.bag import cdr
 from muscle_ros.core.bank import MAX_SPEED, BankOutputs
-from muscle_ros.runtime import input_rules, raw_inputs
+from muscle_ros.runtime import input_rules, joint_space, raw_inputs
 from muscle_ros.runtime.output_messages import OutputMessages
 from muscle_ros.runtime.outputs import (
     geometry_arrays,
@@ -23,16 +23,39 @@ from muscle_ros.runtime.roles import REFERENCE_ROLE, TRACKING_ROLES
 
 COORDINATE_ROLES = ("joint_torque", TRACKING_ROLES[0])  # outputs named by coordinate
 UNDECODABLE = "undecodable_message"  # count key: an input whose bytes are not a JointState
-# raw_inputs' count columns as the engine's count keys
-COUNT_KEYS = (
+_SHARED = (
     (raw_inputs.UNDECODABLE, UNDECODABLE),
     (raw_inputs.MISMATCHED, input_rules.MISMATCHED_LENGTHS),
-    (raw_inputs.UNKNOWN, input_rules.UNKNOWN_NAME),
-    (raw_inputs.DUPLICATE, input_rules.DUPLICATE_NAME),
     (raw_inputs.NON_FINITE, input_rules.NON_FINITE),
-    (raw_inputs.CLAMPED, input_rules.CLAMPED),
-    (raw_inputs.INVALID, input_rules.INVALID_LENGTH),
 )
+_COORDINATES = (
+    (raw_inputs.UNKNOWN, joint_space.UNKNOWN_COORDINATE),
+    (raw_inputs.DUPLICATE, joint_space.DUPLICATE_COORDINATE),
+)
+# per role code, raw_inputs' count columns as the engine's count keys
+COUNT_KEYS = {
+    raw_inputs.DRIVE: (
+        *_SHARED,
+        (raw_inputs.UNKNOWN, input_rules.UNKNOWN_NAME),
+        (raw_inputs.DUPLICATE, input_rules.DUPLICATE_NAME),
+        (raw_inputs.CLAMPED, input_rules.CLAMPED),
+    ),
+    raw_inputs.LENGTHS: (
+        *_SHARED,
+        (raw_inputs.UNKNOWN, input_rules.UNKNOWN_NAME),
+        (raw_inputs.DUPLICATE, input_rules.DUPLICATE_NAME),
+        (raw_inputs.INVALID, input_rules.INVALID_LENGTH),
+    ),
+    raw_inputs.JOINTS: (
+        *_SHARED,
+        *_COORDINATES,
+        (raw_inputs.CLAMPED, joint_space.POSE_CLAMPED),
+        (raw_inputs.INVALID, joint_space.SPEED_CLAMPED),
+    ),
+    raw_inputs.REFERENCE: (*_SHARED, *_COORDINATES),
+}
+_NO_JOINTS = (np.zeros((4, 0)), np.zeros((2, 0)), np.zeros((3, 0), np.int64), np.zeros(0, bool), 0.01)
+_NO_REFERENCE = (np.zeros(0), np.zeros(0, np.int64))
 
 
 class NodeTick:
@@ -46,20 +69,27 @@ class NodeTick:
         self.length_role = "musculotendon_state" if engine.joints is None else "joint_states"
         self.last = None  # the last tick's engine.Tick
         # the compiled path: role codes, and per topic the last name section and its layout
-        self._codes = {self.drive_role: raw_inputs.DRIVE}
-        if engine.joints is None:
-            self._codes["musculotendon_state"] = raw_inputs.LENGTHS
-        n = len(engine.names)
-        self._sections = np.zeros((2, 64), np.uint8)
-        self._layout = np.full((2, 5), raw_inputs.NO_LAYOUT, np.int64)
-        self._layout_idx = np.zeros((2, n), np.intp)
-        self._layout_pos = np.zeros((2, n), np.intp)
+        self._codes = {self.drive_role: raw_inputs.DRIVE, self.length_role: raw_inputs.LENGTHS}
+        self._index = {raw_inputs.DRIVE: engine.index, raw_inputs.LENGTHS: engine.index}
+        width = len(engine.names)
+        if engine.joints is not None:
+            self._codes[self.length_role] = raw_inputs.JOINTS
+            self._index[raw_inputs.JOINTS] = engine.joints.index
+            width = max(width, len(engine.joints.names))
+            if engine.tracking is not None:
+                self._codes[REFERENCE_ROLE] = raw_inputs.REFERENCE
+                self._index[raw_inputs.REFERENCE] = engine.joints.index
+        topics = raw_inputs.TOPICS
+        self._sections = np.zeros((topics, 64), np.uint8)
+        self._layout = np.full((topics, 5), raw_inputs.NO_LAYOUT, np.int64)
+        self._layout_idx = np.zeros((topics, width), np.intp)
+        self._layout_pos = np.zeros((topics, width), np.intp)
         self._stamps = np.zeros(64, np.int64)
-        self._counts = np.zeros(7, np.int64)
-        raw_inputs.warm_up(n)
+        self._counts = np.zeros((topics, 7), np.int64)
+        raw_inputs.warm_up(width)
         self._outputs = (None, None)  # (publish_details, its OutputMessages)
         for details in (False, True):
-            OutputMessages(engine.names, details).warm_up(np.zeros((len(BankOutputs.FIELDS), n)))
+            OutputMessages(engine.names, details).warm_up(np.zeros((len(BankOutputs.FIELDS), len(engine.names))))
 
     def on_input(self, role: str, data: bytes, receive_ns: int) -> int | None:
         """One raw input message of `role`, received at receive_ns [ns]: applied to the engine.
@@ -83,6 +113,8 @@ class NodeTick:
         stamps, counts = self._stamps, self._counts
         counts.fill(0)
         data = b"".join([data for _, data, _ in items])
+        joints = _NO_JOINTS if e.joints is None else e.joints.compiled_state()
+        reference = _NO_REFERENCE if e.tracking is None else (e.tracking.reference, e.tracking.reference_time)
         k = 0
         while True:
             k = raw_inputs.apply_batch(
@@ -98,6 +130,9 @@ class NodeTick:
                 e._first_input,
                 float(e.velocity_filter_time_constant),
                 MAX_SPEED,
+                *joints,
+                joint_space.MAX_JOINT_SPEED,
+                *reference,
                 stamps,
                 counts,
             )
@@ -110,19 +145,32 @@ class NodeTick:
                 self._cache_layout(meta[k, 1], message)
             k += 1
         if counts.any():
-            for column, key in COUNT_KEYS:
-                if counts[column]:
-                    e.counts[key] += int(counts[column])
+            self._take_counts(counts)
         return stamps[:count]
+
+    def _take_counts(self, counts) -> None:
+        """The compiled path's counts (role x column) into the engine's counts by key."""
+        e = self.engine
+        for role, keys in COUNT_KEYS.items():
+            row = counts[role]
+            if not row.any():
+                continue
+            for column, key in keys:
+                if not row[column]:
+                    continue
+                if key == joint_space.UNKNOWN_COORDINATE and role == raw_inputs.JOINTS and e.joints.ignore_unknown:
+                    e.joints.ignored += int(row[column])
+                else:
+                    e.counts[key] += int(row[column])
 
     def _cache_layout(self, code: int, data: bytes) -> None:
         """The name section of a decodable message of topic `code` and its layout, for the next ones."""
         _, end, names = cdr.parse_names(data, 12)
         section = data[12:end]
         if len(section) > self._sections.shape[1]:
-            self._sections = np.zeros((2, 2 * len(section)), np.uint8)
-            self._layout[:, raw_inputs.SECTION] = raw_inputs.NO_LAYOUT  # both topics' sections are gone
-        idx, pos, unknown, dup = input_rules.layout_of(names, self.engine.index)
+            self._sections = np.zeros((raw_inputs.TOPICS, 2 * len(section)), np.uint8)
+            self._layout[:, raw_inputs.SECTION] = raw_inputs.NO_LAYOUT  # every topic's section is gone
+        idx, pos, unknown, dup = input_rules.layout_of(names, self._index[code])
         self._sections[code, : len(section)] = np.frombuffer(section, np.uint8)
         self._layout[code] = (len(section), len(idx), unknown, dup, len(names))
         self._layout_idx[code, : len(idx)] = idx

@@ -1,6 +1,8 @@
-"""Raw excitation (activation) and musculotendon_state messages decoded and applied in one compiled
-call per batch (no ROS here): the same result, count for count and bit for bit, as decoding each
-with bag/cdr.py and handing it to Engine.on_drive / Engine.on_lengths.
+"""Raw input messages (excitation or activation, musculotendon_state, joint_states,
+reference_torque) decoded and applied in one compiled call per batch (no ROS here): the same
+result, count for count and bit for bit, as decoding each with bag/cdr.py and handing it to
+Engine.on_drive / on_lengths / on_joint_states / on_reference, whose rules are the same compiled
+functions.
 
 The CDR is XCDR1 little-endian as bag/cdr.py reads it (alignment counted from byte 4). The name
 section (frame_id and names, from byte 12) is not parsed here: a message whose name section has
@@ -16,9 +18,12 @@ import numpy as np
 
 from muscle_ros.jit import jit
 from muscle_ros.runtime.input_rules import NEVER, take_drive, take_lengths
+from muscle_ros.runtime.joint_space import take_joint_states
+from muscle_ros.runtime.tracking_mode import take_reference
 
-DRIVE, LENGTHS, PYTHON = 0, 1, 2  # role codes of a batch (PYTHON: always the Python path)
-# counts_out columns
+DRIVE, LENGTHS, JOINTS, REFERENCE, PYTHON = range(5)  # role codes of a batch (PYTHON: always the Python path)
+TOPICS = 4  # the role codes with a compiled path
+# counts_out columns (per role; for JOINTS, CLAMPED is a pose outside the fit range, INVALID a clamped speed)
 UNDECODABLE, MISMATCHED, UNKNOWN, DUPLICATE, NON_FINITE, CLAMPED, INVALID = range(7)
 # layout columns per topic: name section length [bytes], known names, unknown, duplicate, names
 SECTION, KNOWN, N_UNKNOWN, N_DUPLICATE, N_NAMES = range(5)
@@ -62,6 +67,14 @@ def apply_batch(
     first_input,
     filter_time_constant,
     max_speed,
+    joint_rows,
+    joint_held,
+    joint_times,
+    joint_clamped,
+    joint_time_constant,
+    max_joint_speed,
+    reference,
+    reference_time,
     stamps_out,
     counts_out,
 ):
@@ -70,9 +83,11 @@ def apply_batch(
     Python path must handle (len(meta) when none).
 
     sections[topic]: the cached name section bytes; layout[topic]: its SECTION ... N_NAMES;
-    layout_idx / layout_pos[topic]: the known muscles and their positions. values: rows drive,
-    L^MT, dL^MT/dt; times_held: rows drive time, length time, last length stamp, rejected inputs.
-    stamps_out[k]: message k's header stamp [ns] (0: none, -1: undecodable)."""
+    layout_idx / layout_pos[topic]: the known muscles (coordinates) and their positions. values:
+    rows drive, L^MT, dL^MT/dt; times_held: rows drive time, length time, last length stamp,
+    rejected inputs. joint_*: JointInputs' rows, held, times_held, clamped_since_report and
+    filter time constant [s]; reference, reference_time: TrackingMode's (empty without them).
+    stamps_out[k]: message k's header stamp [ns] (0: none, -1: undecodable); counts_out[role, column]."""
     buf = np.frombuffer(data, np.uint8)
     drive, lmt, vmt = values[0], values[1], values[2]
     drive_time, length_time, last_stamp, rejected = times_held[0], times_held[1], times_held[2], times_held[3]
@@ -84,8 +99,9 @@ def apply_batch(
         end = start + meta[k, 0]
         if role == PYTHON or layout[role, SECTION] == NO_LAYOUT:
             return k
+        counts = counts_out[role]
         if end - start < 2 or buf[start] != 0 or buf[start + 1] != 1 or end - start < 12:
-            counts_out[UNDECODABLE] += 1
+            counts[UNDECODABLE] += 1
             stamps_out[k] = -1
             continue
         section = layout[role, SECTION]
@@ -102,29 +118,55 @@ def apply_batch(
         if stamp < 0:
             stamp = 0
         p_at, p_n, offset = _array(buf, start, start + 12 + section, end)
-        v_at, v_n, e_n = p_at, -1, -1
+        v_at, v_n, e_at, e_n = p_at, -1, p_at, -1
         if p_n >= 0:
             v_at, v_n, offset = _array(buf, start, offset, end)
         if v_n >= 0:
-            _, e_n, offset = _array(buf, start, offset, end)
+            e_at, e_n, offset = _array(buf, start, offset, end)
         if e_n < 0:
-            counts_out[UNDECODABLE] += 1
+            counts[UNDECODABLE] += 1
             stamps_out[k] = -1
             continue
         stamps_out[k] = stamp
         names = layout[role, N_NAMES]
-        if p_n != names or (role == LENGTHS and v_n != 0 and v_n != names):
-            counts_out[MISMATCHED] += 1
+        if role == REFERENCE:
+            mismatched = e_n != names
+        else:
+            mismatched = p_n != names or (role != DRIVE and v_n != 0 and v_n != names)
+        if mismatched:
+            counts[MISMATCHED] += 1
             continue
-        counts_out[UNKNOWN] += layout[role, N_UNKNOWN]
-        counts_out[DUPLICATE] += layout[role, N_DUPLICATE]
+        counts[UNKNOWN] += layout[role, N_UNKNOWN]
+        counts[DUPLICATE] += layout[role, N_DUPLICATE]
         known = layout[role, KNOWN]
         idx, pos = layout_idx[role, :known], layout_pos[role, :known]
         position = buf[p_at : p_at + 8 * p_n].view(np.float64)
         if role == DRIVE:
             non_finite, clamped = take_drive(idx, pos, position, now, drive, drive_time, rejected, first_input)
-            counts_out[NON_FINITE] += non_finite
-            counts_out[CLAMPED] += clamped
+            counts[NON_FINITE] += non_finite
+            counts[CLAMPED] += clamped
+        elif role == REFERENCE:
+            effort = buf[e_at : e_at + 8 * e_n].view(np.float64)
+            counts[NON_FINITE] += take_reference(idx, pos, effort, now, joint_rows[0], reference, reference_time)
+        elif role == JOINTS:
+            velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
+            non_finite, outside, fast = take_joint_states(
+                idx,
+                pos,
+                position,
+                velocity,
+                stamp if stamp > 0 else now,
+                now,
+                joint_rows,
+                joint_held,
+                joint_times,
+                joint_clamped,
+                joint_time_constant,
+                max_joint_speed,
+            )
+            counts[NON_FINITE] += non_finite
+            counts[CLAMPED] += outside
+            counts[INVALID] += fast
         else:
             velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
             non_finite, invalid = take_lengths(
@@ -143,27 +185,35 @@ def apply_batch(
                 filter_time_constant,
                 max_speed,
             )
-            counts_out[NON_FINITE] += non_finite
-            counts_out[INVALID] += invalid
+            counts[NON_FINITE] += non_finite
+            counts[INVALID] += invalid
     return meta.shape[0]
 
 
 def warm_up(n: int) -> None:
     """Compile (or load from numba's cache) apply_batch for the engine's argument types."""
-    layout = np.full((2, 5), NO_LAYOUT, np.int64)
+    layout = np.full((TOPICS, 5), NO_LAYOUT, np.int64)
     apply_batch(
         b"\x00" * 16,
         np.array([[16, DRIVE, 0]], np.int64),
         0,
-        np.zeros((2, 1), np.uint8),
+        np.zeros((TOPICS, 1), np.uint8),
         layout,
-        np.zeros((2, n), np.intp),
-        np.zeros((2, n), np.intp),
+        np.zeros((TOPICS, n), np.intp),
+        np.zeros((TOPICS, n), np.intp),
         np.zeros((3, n)),
         np.full((4, n), NEVER, np.int64),
         np.zeros(n, np.bool_),
         0.01,
         1e3,
+        np.zeros((4, 0)),
+        np.zeros((2, 0)),
+        np.zeros((3, 0), np.int64),
+        np.zeros(0, np.bool_),
+        0.01,
+        1e3,
+        np.zeros(0),
+        np.zeros(0, np.int64),
         np.zeros(1, np.int64),
-        np.zeros(7, np.int64),
+        np.zeros((TOPICS, 7), np.int64),
     )

@@ -27,6 +27,7 @@ import numpy as np
 
 from muscle_ros.core import ParameterError
 from muscle_ros.core.rows import parameter_rows
+from muscle_ros.jit import jit
 from muscle_ros.runtime.input_rules import MISMATCHED_LENGTHS, NEVER, NON_FINITE, name_layout
 from muscle_ros.runtime.joint_space import DUPLICATE_COORDINATE, UNKNOWN_COORDINATE
 from muscle_ros.tracking import MODES as TRACKING_MODES
@@ -37,6 +38,21 @@ OPEN_LOOP = "open_loop"
 MODES = (OPEN_LOOP, *TRACKING_MODES)
 WEIGHTS = ("tracking.alpha", "tracking.beta", "tracking.gamma")
 MAX_SOLVE_EVERY = 1000  # [ticks] the longest hold between solves
+
+
+@jit
+def take_reference(idx, pos, effort, now, sign, reference, reference_time):
+    """A reference_torque message's coordinates idx (at pos in it) held in the model's convention
+    (tau_model = sign tau_driver) with now [ns]; non-finite ones rejected. Returns their count."""
+    non_finite = 0
+    for k in range(idx.size):
+        value = effort[pos[k]]
+        if not math.isfinite(value):
+            non_finite += 1
+            continue
+        i = idx[k]
+        reference[i], reference_time[i] = sign[i] * value, now
+    return non_finite
 
 
 def check_weights(alpha, beta, gamma) -> None:
@@ -123,13 +139,9 @@ class TrackingMode:
         idx, pos = name_layout(
             names, self.joints.index, self._layouts, counts, UNKNOWN_COORDINATE, DUPLICATE_COORDINATE
         )
-        values = effort[pos]
-        good = np.isfinite(values)
-        if not good.all():
-            counts[NON_FINITE] += int(np.count_nonzero(~good))
-        idx = idx[good]
-        self.reference[idx] = self.joints.sign[idx] * values[good]
-        self.reference_time[idx] = now_ns
+        non_finite = take_reference(idx, pos, effort, now_ns, self.joints.sign, self.reference, self.reference_time)
+        if non_finite:
+            counts[NON_FINITE] += non_finite
 
     def solves_ahead(self, bank) -> bool:
         """Whether the next drive() poses the frame one tick ahead of `bank` (reading its state)."""

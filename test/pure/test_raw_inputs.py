@@ -3,16 +3,22 @@ Python one (bag/cdr.py's decoder and the engine's methods, message by message) o
 and malformed messages: the same stamps, counts and held inputs, bit for bit; and no compile after
 construction."""
 
+import math
 import struct
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from muscle_ros.bag import cdr
-from muscle_ros.runtime import raw_inputs
+from muscle_ros.runtime import joint_space, raw_inputs
 from muscle_ros.runtime.engine import Engine
+from muscle_ros.runtime.input_rules import NEVER
+from muscle_ros.runtime.node_parameters import NODE_PARAMETERS, check_node_value
 from muscle_ros.runtime.node_tick import NodeTick
+
+GEOMETRY = Path(__file__).resolve().parents[2] / "config" / "geometry" / "gait10dof18musc.npz"
 
 MUSCLES = {
     "m0": {"model": "1a", "max_isometric_force": 100.0},
@@ -67,6 +73,10 @@ def reference(engine, role, data, now):
     stamp = max(msg.stamp_sec * 1_000_000_000 + msg.stamp_nanosec, 0)
     if role == engine.bank.input_mode:
         engine.on_drive(msg.names, msg.position, now)
+    elif role == "joint_states":
+        engine.on_joint_states(msg.names, msg.position, msg.velocity, stamp, now)
+    elif role == "reference_torque":
+        engine.on_reference(msg.names, msg.effort, now)
     else:
         engine.on_lengths(msg.names, msg.position, msg.velocity, stamp, now)
     return stamp
@@ -102,7 +112,130 @@ def test_compiled_equals_python_on_valid_random_and_malformed_messages(mode):
     )
 
 
-def test_a_longer_name_section_grows_the_cache_and_joint_roles_take_the_python_path():
+def joint_engine(ignore_unknown: bool) -> Engine:
+    """A hybrid engine in joint space (gait10dof18musc's right leg), one coordinate's sign reversed."""
+    settings = {name: check_node_value(name, default) for name, (default, _, _) in NODE_PARAMETERS.items()}
+    muscles = {m: {"model": "1a", "max_isometric_force": 100.0} for m in ("hamstrings_r", "vasti_r", "soleus_r")}
+    settings.update(
+        {
+            "geometry.file": str(GEOMETRY),
+            "mode": "hybrid",
+            "tracking.predicted_muscles": ["vasti_r"],
+            "geometry.ignore_unknown_joints": ignore_unknown,
+        }
+    )
+    return Engine.from_settings(muscles, settings, {"sign": {"knee_angle_r": -1.0}, "offset": {"hip_flexion_r": 0.1}})
+
+
+def joint_message(rng, names, role):
+    """Valid CDR of a joint_states or reference_torque JointState, odd values now and then."""
+    n = len(names)
+    values = rng.uniform(-2.5, 2.5, n)  # beyond the fit ranges at times
+    if rng.random() < 0.1:
+        values[rng.integers(n)] = rng.choice([np.nan, np.inf])
+    velocity = rng.uniform(-5, 5, n) if rng.random() < 0.5 else []
+    if rng.random() < 0.03:
+        velocity = [2e3] * n  # beyond MAX_JOINT_SPEED
+    effort = rng.uniform(-50, 50, n) if role == "reference_torque" else []
+    if rng.random() < 0.05:  # mismatched lengths
+        velocity, effort = [0.0] * (n + 1), [0.0] * (n + 2)
+    stamp = int(rng.integers(0, 3)) * int(rng.integers(1, 2**40))
+    sec, nsec = divmod(stamp, 10**9)
+    return cdr.encode_joint_state(sec, nsec, "", names, [] if role == "reference_torque" else values, velocity, effort)
+
+
+@pytest.mark.parametrize("ignore_unknown", [True, False])
+def test_joint_states_and_references_compiled_equal_python(ignore_unknown):
+    """joint_states and reference_torque through the compiled path against bag/cdr.py and
+    Engine.on_joint_states / on_reference, with unknown and repeated coordinate names, stamped and
+    unstamped messages, given and differentiated velocities, and malformed bytes."""
+    rng = np.random.default_rng(11)
+    compiled, python = joint_engine(ignore_unknown), joint_engine(ignore_unknown)
+    node = NodeTick(compiled, {"input_mode": "excitation"})
+    coordinates = list(compiled.joints.names)
+    layouts = (coordinates, coordinates[::-1][:3], [coordinates[0], "wrist", coordinates[0]], coordinates[2:4])
+    now, held, checked = 10**9, {}, Counter()
+    for batch in range(300):
+        items = []
+        for _ in range(int(rng.integers(1, 10))):
+            role = "joint_states" if rng.random() < 0.6 else "reference_torque"
+            if role not in held or rng.random() < 0.1:
+                held[role] = layouts[rng.integers(len(layouts))]
+            data = joint_message(rng, held[role], role)
+            if rng.random() < 0.1:
+                data = mutate(rng, data)
+            now += int(rng.integers(0, 3_000_000))
+            items.append((role, data, now))
+        expected = [reference(python, role, data, t) for role, data, t in items]
+        assert node.on_inputs(items).tolist() == expected
+        a, b = compiled.joints, python.joints
+        assert a.held.tobytes() == b.held.tobytes() and np.array_equal(a.times_held, b.times_held)
+        assert np.array_equal(a.clamped_since_report, b.clamped_since_report)
+        assert (a.ignored, a.unknown_names) == (b.ignored, b.unknown_names)
+        assert compiled.tracking.reference.tobytes() == python.tracking.reference.tobytes()
+        assert np.array_equal(compiled.tracking.reference_time, python.tracking.reference_time)
+        assert +compiled.counts == +python.counts
+        checked.update("undecodable" if s < 0 else "decoded" for s in expected)
+    assert checked["undecodable"] > 20 and checked["decoded"] > 1000
+    keys = {"mismatched_array_lengths", "duplicate_coordinate_name", "non_finite_value", "pose_clamped_to_fit_range"}
+    assert keys | {"joint_speed_clamped"} <= set(compiled.counts)
+    assert (compiled.joints.ignored > 0) == ignore_unknown
+
+
+def numpy_joint_rules(joints, names, positions, velocities, stamp_ns, now_ns, counts):
+    """The joint_states rules written with NumPy (an independent reference for take_joint_states):
+    non-finite rejected, sign and offset, pose outside the fit range flagged, velocity given or
+    differentiated from stamps and low-passed, speed clamped."""
+    idx, pos = joints._layout(names, counts)
+    q, given = np.asarray(positions, float)[pos], len(velocities) > 0
+    bad = ~np.isfinite(q) | (~np.isfinite(np.asarray(velocities, float)[pos]) if given else False)
+    counts["non_finite_value"] += int(bad.sum())
+    np.add.at(joints.rejected, idx[bad], 1)
+    idx, q = idx[~bad], q[~bad]
+    q = joints.sign[idx] * q + joints.offset[idx]
+    outside = (q < joints.geometry.lower[idx]) | (q > joints.geometry.upper[idx])
+    counts["pose_clamped_to_fit_range"] += int(outside.sum())
+    joints.clamped_since_report[idx[outside]] = True
+    if given:
+        qdot = joints.sign[idx] * np.asarray(velocities, float)[pos][~bad]
+    else:
+        stamp = stamp_ns if stamp_ns > 0 else now_ns
+        prev = joints._stamp[idx]
+        fresh = prev != NEVER
+        dt = np.where(fresh, (stamp - np.where(fresh, prev, 0)) * 1e-9, 0.0)
+        fresh &= dt > 0.0
+        raw = np.clip(np.where(fresh, (q - joints.q[idx]) / np.where(fresh, dt, 1.0), 0.0), -1e3, 1e3)
+        alpha = np.array(
+            [1.0 - math.exp(-d / joints.velocity_filter_time_constant) if f else 0.0 for d, f in zip(dt, fresh)]
+        )
+        joints._stamp[idx] = np.maximum(prev, stamp)
+        qdot = joints.qdot[idx] + alpha * (raw - joints.qdot[idx])
+    fast = np.abs(qdot) > joint_space.MAX_JOINT_SPEED
+    counts["joint_speed_clamped"] += int(fast.sum())
+    joints.q[idx], joints.qdot[idx], joints.time[idx] = q, np.clip(qdot, -1e3, 1e3), now_ns
+
+
+def test_joint_rules_against_a_numpy_reference():
+    rng = np.random.default_rng(5)
+    ours, theirs = joint_engine(True), joint_engine(True)
+    names = list(ours.joints.names)
+    for k in range(2000):
+        subset = [names[i] for i in rng.permutation(len(names))[: rng.integers(1, len(names) + 1)]]
+        positions = rng.uniform(-2.5, 2.5, len(subset))
+        if rng.random() < 0.1:
+            positions[0] = np.nan
+        velocities = rng.uniform(-5, 5, len(subset)) * rng.choice([1, 500]) if rng.random() < 0.3 else np.empty(0)
+        stamp = 0 if rng.random() < 0.3 else 10**9 + k * 1_000_000 - int(rng.integers(0, 3)) * 1_000_000
+        ours.on_joint_states(subset, positions, velocities, stamp, 10**9 + k * 500_000)
+        numpy_joint_rules(theirs.joints, subset, positions, velocities, stamp, 10**9 + k * 500_000, theirs.counts)
+    np.testing.assert_array_equal(ours.joints.times_held, theirs.joints.times_held)
+    np.testing.assert_allclose(ours.joints.held, theirs.joints.held, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(ours.joints.clamped_since_report, theirs.joints.clamped_since_report)
+    assert +ours.counts == +theirs.counts and ours.counts["joint_speed_clamped"] > 0
+    assert np.abs(ours.joints.qdot).max() <= joint_space.MAX_JOINT_SPEED
+
+
+def test_a_longer_name_section_grows_the_cache_and_an_engine_without_geometry_ignores_joint_states():
     engine = Engine({f"muscle_with_a_long_name_{i}": {"model": "1a", "max_isometric_force": 10.0} for i in range(40)})
     node = NodeTick(engine, {"input_mode": "excitation"})
     names = list(engine.names)
@@ -144,3 +277,11 @@ def test_preallocated_output_messages_are_the_encoder_bytes_and_rclpy_reads_them
                 cdr.encode_joint_state(t // 10**9, t % 10**9, "", same.name, same.position, same.velocity, same.effort)
                 == data
             )
+
+
+def test_the_velocity_filter_time_constant_changes_at_runtime_in_joint_space_too():
+    from muscle_ros.runtime.node_parameters import apply_changes
+
+    e = joint_engine(True)
+    apply_changes(e, {}, {"velocity_filter_time_constant": 0.05})
+    assert e.joints.compiled_state()[-1] == 0.05 == e.velocity_filter_time_constant
