@@ -14,7 +14,8 @@ channel map), the others predicted. Runs alternate the node in --mode and in ope
 inputs; open loop ignores the reference) --repeats times; each reports the node's CPU (% of one
 core, psutil), the tendon_force messages received per second here, and, in the tracking mode,
 the last tracking status (solved and fallen-back ticks, residual RMS). The table gives medians
-over the repeats. A script: asserts nothing.
+over the repeats, and each pair's difference (tracking minus the open loop run after it) with
+their median. A script: asserts nothing.
 """
 
 from __future__ import annotations
@@ -181,10 +182,15 @@ def main(argv=None) -> int:
         f"{len(DOFS)} DoFs at 1 kHz, median of {args.repeats} alternating pairs of {args.duration:g} s; "
         f"load average {load_before[0]:.2f} before, {load_after[0]:.2f} after\n"
     )
-    print(f"| figure | {args.mode} | open_loop | difference |\n| --- | --- | --- | --- |")
+    print(
+        f"| figure | {args.mode} | open_loop | difference | pairs' differences (median) |\n"
+        "| --- | --- | --- | --- | --- |"
+    )
     for key, label in (("cpu_percent", "CPU [% of a core]"), ("outputs_hz", "tendon_force received [Hz]")):
         a, b = median(args.mode, key), median("open_loop", key)
-        print(f"| {label} | {a:.1f} | {b:.1f} | {a - b:+.1f} |")
+        pairs = [x[key] - y[key] for x, y in zip(rows[args.mode], rows["open_loop"])]
+        each = ", ".join(f"{d:+.1f}" for d in pairs)
+        print(f"| {label} | {a:.1f} | {b:.1f} | {a - b:+.1f} | {each} ({float(np.median(pairs)):+.1f}) |")
     print(
         f"\n{args.mode}, last status period: {median(args.mode, 'solved_ticks'):.0f} ticks solved, "
         f"{median(args.mode, 'held_ticks'):.0f} held, {median(args.mode, 'fallback_ticks'):.0f} fallen back, "
