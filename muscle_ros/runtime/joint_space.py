@@ -127,6 +127,8 @@ class JointInputs:
         self.clamped_since_report = np.zeros(nq, bool)
         self.last_torque = np.zeros(nq)
         self._layouts: dict = {}
+        none = np.zeros(0, np.intp)  # compile (or load from numba's cache) the rules now, not at the first message
+        take_joint_states(none, none, self.q, self.qdot, 0, 0, *self.compiled_state(), MAX_JOINT_SPEED)
 
     def set_convention(self, sign: dict | None = None, offset: dict | None = None) -> None:
         """The driver's convention per coordinate: {name: +1 or -1}, {name: offset [rad or m]}
@@ -183,8 +185,8 @@ class JointInputs:
     def on_joint_states(self, names, positions, velocities, stamp_ns: int, now_ns: int, counts) -> None:
         """A joint_states message: position [rad or m] and velocity [rad/s or m/s] by coordinate
         name, any subset and order (velocity may be empty: then differentiated from stamps)."""
-        positions = np.asarray(positions, float)
-        velocities = np.asarray(velocities, float)
+        positions = np.array(positions, float)  # writable, contiguous: the type take_joint_states is compiled for
+        velocities = np.array(velocities, float)
         if len(positions) != len(names) or len(velocities) not in (0, len(names)):
             counts[MISMATCHED_LENGTHS] += 1
             return

@@ -107,6 +107,8 @@ class TrackingMode:
         self.solved = False  # the last tick solved (else it held the last solution or fell back)
         self.iterations, self.converged = 0, False
         self._layouts: dict = {}
+        none = np.zeros(0, np.intp)  # compile (or load from numba's cache) the rule now, not at the first message
+        take_reference(none, none, self.reference, 0, joints.sign, self.reference, self.reference_time)
         self.stats = TrackingStats()
 
     def set_weights(self, alpha=None, beta=None, gamma=None) -> None:
@@ -132,7 +134,7 @@ class TrackingMode:
 
     def on_reference(self, names, effort, now_ns: int, counts) -> None:
         """A reference_torque message: effort [N m or N] by coordinate name, any subset and order."""
-        effort = np.asarray(effort, float)
+        effort = np.array(effort, float)  # writable, contiguous: the type take_reference is compiled for
         if len(effort) != len(names):
             counts[MISMATCHED_LENGTHS] += 1
             return

@@ -285,3 +285,24 @@ def test_the_velocity_filter_time_constant_changes_at_runtime_in_joint_space_too
     e = joint_engine(True)
     apply_changes(e, {}, {"velocity_filter_time_constant": 0.05})
     assert e.joints.compiled_state()[-1] == 0.05 == e.velocity_filter_time_constant
+
+
+def test_no_compile_after_construction_in_joint_space():
+    """The joint rules are compiled when the engine is built: neither the Python path's first
+    message of a layout nor the compiled path's later ones compile anything."""
+    from muscle_ros.runtime.tracking_mode import take_reference
+
+    e = joint_engine(True)
+    node = NodeTick(e, {"input_mode": "excitation"})
+    compiled = [joint_space.take_joint_states, take_reference, raw_inputs.apply_batch]
+    before = [len(f.signatures) for f in compiled]
+    coordinates = list(e.joints.names)
+    for k, velocity in enumerate(([0.1] * len(coordinates), [], [0.2] * len(coordinates))):
+        position = [0.1] * len(coordinates)
+        joints = cdr.encode_joint_state(0, 0, "", coordinates, position, velocity, [])
+        reference = cdr.encode_joint_state(0, 0, "", coordinates, [], [], [1.0] * len(coordinates))
+        node.on_inputs([("joint_states", joints, k + 1), ("reference_torque", reference, k + 1)])
+    e.on_joint_states(coordinates[:2], [0.1, 0.2], [], 5, 5)
+    e.on_reference(coordinates[:1], [3.0], 5)
+    assert e.joints.time.max() == 5 and e.tracking.reference_time.max() == 5
+    assert [len(f.signatures) for f in compiled] == before
