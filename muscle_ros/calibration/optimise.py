@@ -102,7 +102,7 @@ def _unit(problem: Problem, x: np.ndarray) -> np.ndarray:
 
 class CmaRun:
     """One seeded CMA-ES run in the unit cube of problem's bounds, stepped by the caller: ask() a
-    generation (physical units), tell() its values; best, its J without the prior, the history.
+    generation (physical units), tell() its values; keeps the best candidate and its J without the prior.
     The `cma` package draws from NumPy's global generator, which its seed option seeds: each run
     keeps that generator's state as its own, so runs stepped together sample as each would alone."""
 
@@ -127,11 +127,11 @@ class CmaRun:
         self._random = np.random.get_state()
         np.random.set_state(outer)
         self.best = (np.inf, problem.initial.copy(), np.inf)  # (value, x, data objective)
-        self.history: list = []  # best value so far per generation
+        self.generation = 0  # generations told
         self._zs = None
 
     def done(self) -> bool:
-        return bool(self.es.stop()) or len(self.history) >= self.generations
+        return bool(self.es.stop()) or self.generation >= self.generations
 
     def _own_random(self, step):
         outer = np.random.get_state()
@@ -151,7 +151,7 @@ class CmaRun:
         i = int(np.argmin(values))
         if values[i] < self.best[0]:
             self.best = (float(values[i]), population[i].copy(), float(data[i]))
-        self.history.append(self.best[0])
+        self.generation += 1
 
     @property
     def spread(self) -> np.ndarray:
