@@ -10,8 +10,8 @@ import numpy as np
 from . import kernel
 from .columns import ELASTIC, KIND_BY_MODEL, MAX_LENGTH_FACTOR  # noqa: F401 (the bank's API)
 from .kernel import DRIVE_CLAMPED, DRIVE_HELD, FORCE_HELD, LENGTH_HELD, MAX_SPEED, SOLVER_FAILED, VELOCITY_HELD  # noqa: F401 (the bank's API)
-from .params import ParameterError, validate_muscle
-from .rows import CurveParameters, parameter_rows
+from .params import ParameterError
+from .rows import CurveParameters, parameter_rows, validate_representable
 
 DEFAULT_MAX_STEP = 0.002  # [s]
 _FLOAT = np.dtype(float)
@@ -57,7 +57,7 @@ for _row, _name in enumerate(BankOutputs.FIELDS):
 class MuscleBank:
     """N muscles stepped together; see the README's "Models" section for the equations.
 
-    muscles: {name: parameter dict} (validated with params.validate_muscle); input_mode:
+    muscles: {name: parameter dict} (validated with rows.validate_representable); input_mode:
     'excitation' (the drive is u, through activation dynamics) or 'activation' (the drive is a(t)).
     max_step: longest integration step [s]; a call of step() with a longer dt takes
     ceil(dt / max_step) equal substeps, inputs interpolated linearly (the default keeps 100 Hz as
@@ -73,7 +73,7 @@ class MuscleBank:
         self.input_mode = input_mode
         self._excitation = input_mode == "excitation"
         self.max_step = float(max_step)
-        self._build({name: validate_muscle(name, values) for name, values in muscles.items()})
+        self._build({name: validate_representable(name, values) for name, values in muscles.items()})
         kernel.warm_up()
         self.reset()
 
@@ -192,14 +192,16 @@ class MuscleBank:
         unknown = sorted(set(changes) - set(self.params))
         if unknown:
             raise ParameterError(f"unknown muscle(s) {unknown}; muscles: {self.names}")
-        merged = {name: validate_muscle(name, {**self.params[name], **changes.get(name, {})}) for name in self.names}
+        merged = {
+            name: validate_representable(name, {**self.params[name], **changes.get(name, {})}) for name in self.names
+        }
         self.set_muscles(merged)
 
     def set_muscles(self, muscles: dict):
         """Replace the set of muscles (add, remove, reorder, change parameters) keeping the state of
         every muscle that stays: activation always; fibre length while its tendon stays elastic
         (clamped to the new model's range); elastic tendons new to that kernel start at equilibrium."""
-        params = {name: validate_muscle(name, values) for name, values in muscles.items()}
+        params = {name: validate_representable(name, values) for name, values in muscles.items()}
         old = {name: row for name, row in zip(self.names, self._state.copy())}
         was_elastic = {n: KIND_BY_MODEL[d["model"]] == ELASTIC for n, d in self.params.items()}
         self._build(params)

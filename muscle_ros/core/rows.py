@@ -13,7 +13,7 @@ import numpy as np
 
 from . import elastic, pennation, thelen2003  # the modules that own the derived constants
 from .columns import COLUMNS, FAMILY_BY_NAME, KIND_BY_MODEL, MAX_LENGTH_FACTOR
-from .params import NUMERIC
+from .params import NUMERIC, ParameterError, validate_muscle
 
 
 def parameter_rows(dicts) -> np.ndarray:
@@ -40,6 +40,20 @@ def parameter_rows(dicts) -> np.ndarray:
         v.update(thelen2003.derived(v))
         row[:] = [v[k] for k in COLUMNS]
     return rows
+
+
+def validate_representable(muscle: str, values: dict) -> dict:
+    """validate_muscle, and ParameterError when a value in its range is still too small or too large
+    for the curves: a constant they derive from it (thelen2003.derived) is not finite."""
+    p = validate_muscle(muscle, values)
+    bad = thelen2003.non_finite_constants(p)
+    if bad:
+        constant, names = bad[0]
+        given = ", ".join(f"{n} = {p[n]!r}" for n in names)
+        raise ParameterError(
+            f"muscle '{muscle}': {given} gives the curves a non-finite {constant}: too small or too large to represent"
+        )
+    return p
 
 
 class CurveParameters:

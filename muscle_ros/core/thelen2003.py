@@ -70,6 +70,31 @@ def derived(p):
     }
 
 
+# The parameters each of derived()'s constants comes from.
+DERIVED_FROM = {
+    "inv_kshape_active": ("kshape_active",),
+    "passive_rate": ("kshape_passive", "fmax_muscle_strain"),
+    "passive_scale": ("kshape_passive",),
+    "passive_slope": ("kshape_passive", "fmax_muscle_strain"),
+    "toe_strain": ("fmax_tendon_strain",),
+    "toe_rate": ("fmax_tendon_strain",),
+    "toe_slope": ("fmax_tendon_strain",),
+    "tendon_klin": ("fmax_tendon_strain",),
+    "fv_inv_af": ("af",),
+    "fv_k2": ("af", "flen"),
+    "fv_k2_flen": ("af", "flen"),
+    "fv_band_top": ("fv_linear_extrap_threshold", "flen"),
+}
+
+
+def non_finite_constants(p) -> list:
+    """derived()'s constants that are not finite for one muscle's parameters (a value in range but
+    too small or too large for the curves, a subnormal strain say), each with its parameters."""
+    with np.errstate(all="ignore"):
+        values = derived({k: np.float64(p[k]) for k in {n for names in DERIVED_FROM.values() for n in names}})
+    return [(k, DERIVED_FROM[k]) for k, v in values.items() if not np.isfinite(v)]
+
+
 @jit_noalloc
 def active_fl(lN, q):
     """Thelen 2003's Gaussian active curve, OpenSim calcfal: fal = exp(-(lN - 1)^2 / KshapeActive)."""

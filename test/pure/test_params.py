@@ -80,3 +80,25 @@ def test_elastic_tendon_needs_positive_slack_length():
     with pytest.raises(ParameterError, match=r"'m': tendon_slack_length = 0.0 \[m\] must be > 0 for an elastic tendon"):
         validate_muscle("m", {**BASE, "tendon_slack_length": 0.0})
     assert validate_muscle("m", {**BASE, "model": "2b", "tendon_slack_length": 0.0})["tendon_slack_length"] == 0.0
+
+
+@pytest.mark.parametrize(
+    "key, value, constant",
+    [
+        ("fmax_tendon_strain", 5e-324, "toe_rate"),  # in (0, 1), but 3/eToe overflows
+        ("kshape_active", 1e-320, "inv_kshape_active"),
+        ("af", 1e-320, "fv_inv_af"),
+        ("fmax_muscle_strain", 1e-320, "passive_rate"),
+    ],
+)
+def test_a_value_in_range_that_the_curves_cannot_represent_is_rejected(key, value, constant):
+    """A subnormal strain or shape factor passes its range check, but a constant the curves derive
+    from it overflows: rejected, naming the parameter, the value and the constant (the property
+    test of runtime changes found the first one as a ZeroDivisionError)."""
+    with pytest.raises(ParameterError, match=rf"muscle 'm0': .*{key} = {value!r}.* non-finite {constant}"):
+        MuscleBank({"m0": {"model": "3a", "max_isometric_force": 100.0, "optimal_fiber_length": 0.1,
+                           "tendon_slack_length": 0.2, "curves": "thelen2003", key: value}})  # fmt: skip
+    bank = MuscleBank({"m0": {"model": "1a", "max_isometric_force": 100.0}})
+    with pytest.raises(ParameterError, match=key):
+        bank.set_parameters({"m0": {key: value}})
+    assert bank.params["m0"][key] != value  # nothing changed
