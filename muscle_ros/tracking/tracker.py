@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core import ParameterError, kernel, validate_muscle
-from ..core.rows import parameter_rows
+from ..core import ParameterError, kernel
+from ..core.rows import parameter_rows, validate_representable
 from . import frame, lookahead
 
 MODES = ("hybrid", "emg_assisted", "static_optimization")
@@ -90,7 +90,7 @@ class TorqueTracker:
             raise ParameterError(
                 f"activation_bounds: 0 <= lower <= upper <= 1 per muscle, got {lower.tolist()} and {upper.tolist()}"
             )
-        self.params = {m: validate_muscle(m, p) for m, p in muscles.items()}
+        self.params = {m: validate_representable(m, p) for m, p in muscles.items()}
         self.rows = parameter_rows(list(self.params.values()))
         self.roles = np.array([frame.ROLES[r] for r in roles], np.int64)
         self.weights = Weights(alpha, float(beta), float(gamma))

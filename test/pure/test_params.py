@@ -102,3 +102,12 @@ def test_a_value_in_range_that_the_curves_cannot_represent_is_rejected(key, valu
     with pytest.raises(ParameterError, match=key):
         bank.set_parameters({"m0": {key: value}})
     assert bank.params["m0"][key] != value  # nothing changed
+
+
+def test_the_torque_tracker_rejects_what_the_curves_cannot_represent_too():
+    """TorqueTracker builds its own parameter rows: the same check as the bank's."""
+    from muscle_ros.tracking import TorqueTracker
+
+    muscle = {"model": "1a", "max_isometric_force": 100.0, "kshape_active": 1e-320}
+    with pytest.raises(ParameterError, match="non-finite inv_kshape_active"):
+        TorqueTracker({"m0": muscle}, ["q"], ["predicted"])
