@@ -48,8 +48,14 @@ ELASTIC = {
 }
 
 
+# Tests that compare forces with the core keep their inputs fresh for 5 s: on a loaded machine the
+# test's publisher can pause longer than the default input_timeout (0.1 s), and a tick on stale
+# inputs (drive 0) is what another test checks.
+FRESH = 5.0  # input_timeout [s]
+
+
 def test_rigid_forces_equal_the_core(ros):
-    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation")
+    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation", input_timeout=FRESH)
     ros.start_node(params)
     d = Driver(ros, "activation")
     d.wait_connected()
@@ -138,7 +144,7 @@ def test_invalid_parameter_file_exits_with_a_clear_error(ros):
 
 
 def test_set_parameters_accepted_rejected_and_atomic(ros):
-    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation")
+    params = write_params(ros.tmp_path / "p.yaml", RIGID, input_mode="activation", input_timeout=FRESH)
     ros.start_node(params)
     d = Driver(ros, "activation")
     d.wait_connected()
