@@ -54,6 +54,130 @@ def _array(buf, start, offset, end):
 
 
 @jit
+def apply_message(
+    buf,
+    start,
+    end,
+    role,
+    now,
+    k,
+    sections,
+    layout,
+    layout_idx,
+    layout_pos,
+    values,
+    times_held,
+    first_input,
+    filter_time_constant,
+    max_speed,
+    joint_rows,
+    joint_held,
+    joint_times,
+    joint_clamped,
+    joint_time_constant,
+    max_joint_speed,
+    reference,
+    reference_time,
+    stamps_out,
+    counts_out,
+):
+    """Apply message k (bytes buf[start:end], of role code `role`, received at `now` [ns]); return
+    False, having changed nothing, when the Python path must handle it. The other arguments as
+    apply_batch's."""
+    if role == PYTHON or layout[role, SECTION] == NO_LAYOUT:
+        return False
+    counts = counts_out[role]
+    if end - start < 2 or buf[start] != 0 or buf[start + 1] != 1 or end - start < 12:
+        counts[UNDECODABLE] += 1
+        stamps_out[k] = -1
+        return True
+    section = layout[role, SECTION]
+    if end - start < 12 + section:
+        return False
+    cached = sections[role]
+    for j in range(section):
+        if buf[start + 12 + j] != cached[j]:
+            return False
+    sec = _u32(buf, start + 4)
+    if sec >= 2**31:
+        sec -= 2**32
+    stamp = sec * 1_000_000_000 + _u32(buf, start + 8)
+    if stamp < 0:
+        stamp = 0
+    p_at, p_n, offset = _array(buf, start, start + 12 + section, end)
+    v_at, v_n, e_at, e_n = p_at, -1, p_at, -1
+    if p_n >= 0:
+        v_at, v_n, offset = _array(buf, start, offset, end)
+    if v_n >= 0:
+        e_at, e_n, offset = _array(buf, start, offset, end)
+    if e_n < 0:
+        counts[UNDECODABLE] += 1
+        stamps_out[k] = -1
+        return True
+    stamps_out[k] = stamp
+    names = layout[role, N_NAMES]
+    if role == REFERENCE:
+        mismatched = e_n != names
+    else:
+        mismatched = p_n != names or (role != DRIVE and v_n != 0 and v_n != names)
+    if mismatched:
+        counts[MISMATCHED] += 1
+        return True
+    counts[UNKNOWN] += layout[role, N_UNKNOWN]
+    counts[DUPLICATE] += layout[role, N_DUPLICATE]
+    known = layout[role, KNOWN]
+    idx, pos = layout_idx[role, :known], layout_pos[role, :known]
+    position = buf[p_at : p_at + 8 * p_n].view(np.float64)
+    if role == DRIVE:
+        non_finite, clamped = take_drive(idx, pos, position, now, values[0], times_held[0], times_held[3], first_input)
+        counts[NON_FINITE] += non_finite
+        counts[CLAMPED] += clamped
+    elif role == REFERENCE:
+        effort = buf[e_at : e_at + 8 * e_n].view(np.float64)
+        counts[NON_FINITE] += take_reference(idx, pos, effort, now, joint_rows[0], reference, reference_time)
+    elif role == JOINTS:
+        velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
+        non_finite, outside, fast = take_joint_states(
+            idx,
+            pos,
+            position,
+            velocity,
+            stamp if stamp > 0 else now,
+            now,
+            joint_rows,
+            joint_held,
+            joint_times,
+            joint_clamped,
+            joint_time_constant,
+            max_joint_speed,
+        )
+        counts[NON_FINITE] += non_finite
+        counts[CLAMPED] += outside
+        counts[INVALID] += fast
+    else:
+        velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
+        non_finite, invalid = take_lengths(
+            idx,
+            pos,
+            position,
+            velocity,
+            stamp if stamp > 0 else now,
+            now,
+            values[1],
+            values[2],
+            times_held[1],
+            times_held[2],
+            times_held[3],
+            first_input,
+            filter_time_constant,
+            max_speed,
+        )
+        counts[NON_FINITE] += non_finite
+        counts[INVALID] += invalid
+    return True
+
+
+@jit
 def apply_batch(
     data,
     meta,
@@ -89,104 +213,40 @@ def apply_batch(
     filter time constant [s]; reference, reference_time: TrackingMode's (empty without them).
     stamps_out[k]: message k's header stamp [ns] (0: none, -1: undecodable); counts_out[role, column]."""
     buf = np.frombuffer(data, np.uint8)
-    drive, lmt, vmt = values[0], values[1], values[2]
-    drive_time, length_time, last_stamp, rejected = times_held[0], times_held[1], times_held[2], times_held[3]
     end = 0
     for k in range(first):
         end += meta[k, 0]
     for k in range(first, meta.shape[0]):
-        start, role, now = end, meta[k, 1], meta[k, 2]
+        start = end
         end = start + meta[k, 0]
-        if role == PYTHON or layout[role, SECTION] == NO_LAYOUT:
+        if not apply_message(
+            buf,
+            start,
+            end,
+            meta[k, 1],
+            meta[k, 2],
+            k,
+            sections,
+            layout,
+            layout_idx,
+            layout_pos,
+            values,
+            times_held,
+            first_input,
+            filter_time_constant,
+            max_speed,
+            joint_rows,
+            joint_held,
+            joint_times,
+            joint_clamped,
+            joint_time_constant,
+            max_joint_speed,
+            reference,
+            reference_time,
+            stamps_out,
+            counts_out,
+        ):
             return k
-        counts = counts_out[role]
-        if end - start < 2 or buf[start] != 0 or buf[start + 1] != 1 or end - start < 12:
-            counts[UNDECODABLE] += 1
-            stamps_out[k] = -1
-            continue
-        section = layout[role, SECTION]
-        if end - start < 12 + section:
-            return k
-        cached = sections[role]
-        for j in range(section):
-            if buf[start + 12 + j] != cached[j]:
-                return k
-        sec = _u32(buf, start + 4)
-        if sec >= 2**31:
-            sec -= 2**32
-        stamp = sec * 1_000_000_000 + _u32(buf, start + 8)
-        if stamp < 0:
-            stamp = 0
-        p_at, p_n, offset = _array(buf, start, start + 12 + section, end)
-        v_at, v_n, e_at, e_n = p_at, -1, p_at, -1
-        if p_n >= 0:
-            v_at, v_n, offset = _array(buf, start, offset, end)
-        if v_n >= 0:
-            e_at, e_n, offset = _array(buf, start, offset, end)
-        if e_n < 0:
-            counts[UNDECODABLE] += 1
-            stamps_out[k] = -1
-            continue
-        stamps_out[k] = stamp
-        names = layout[role, N_NAMES]
-        if role == REFERENCE:
-            mismatched = e_n != names
-        else:
-            mismatched = p_n != names or (role != DRIVE and v_n != 0 and v_n != names)
-        if mismatched:
-            counts[MISMATCHED] += 1
-            continue
-        counts[UNKNOWN] += layout[role, N_UNKNOWN]
-        counts[DUPLICATE] += layout[role, N_DUPLICATE]
-        known = layout[role, KNOWN]
-        idx, pos = layout_idx[role, :known], layout_pos[role, :known]
-        position = buf[p_at : p_at + 8 * p_n].view(np.float64)
-        if role == DRIVE:
-            non_finite, clamped = take_drive(idx, pos, position, now, drive, drive_time, rejected, first_input)
-            counts[NON_FINITE] += non_finite
-            counts[CLAMPED] += clamped
-        elif role == REFERENCE:
-            effort = buf[e_at : e_at + 8 * e_n].view(np.float64)
-            counts[NON_FINITE] += take_reference(idx, pos, effort, now, joint_rows[0], reference, reference_time)
-        elif role == JOINTS:
-            velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
-            non_finite, outside, fast = take_joint_states(
-                idx,
-                pos,
-                position,
-                velocity,
-                stamp if stamp > 0 else now,
-                now,
-                joint_rows,
-                joint_held,
-                joint_times,
-                joint_clamped,
-                joint_time_constant,
-                max_joint_speed,
-            )
-            counts[NON_FINITE] += non_finite
-            counts[CLAMPED] += outside
-            counts[INVALID] += fast
-        else:
-            velocity = buf[v_at : v_at + 8 * v_n].view(np.float64)
-            non_finite, invalid = take_lengths(
-                idx,
-                pos,
-                position,
-                velocity,
-                stamp if stamp > 0 else now,
-                now,
-                lmt,
-                vmt,
-                length_time,
-                last_stamp,
-                rejected,
-                first_input,
-                filter_time_constant,
-                max_speed,
-            )
-            counts[NON_FINITE] += non_finite
-            counts[INVALID] += invalid
     return meta.shape[0]
 
 
