@@ -16,8 +16,8 @@ same for 1 s. Then, in-process:
    written), the same way;
 3. timed: the plain replay with CPU-time timers wrapped around the leaves of the work, for the
    split of time per tick between reading the bag (parsing chunks; their reading, decompression and
-   CRC run on a second thread, shown apart), decoding the JointStates, the engine's input handling,
-   the model (Engine.tick), building and encoding the output messages, writing the output bag
+   CRC run on a second thread, shown apart), the compiled run of a batch's inputs and ticks (input
+   decoding and rules, the model), building and encoding the output messages, writing the output bag
    (packing records, 512 messages at a time; compression and CRC on a second thread, shown apart);
    "other" is the replay loop itself (with handing each message to the output's buffer). A timer
    adds about 1 µs a call (a CPU clock read is a system call), so this run is longer than the plain one.
@@ -55,7 +55,6 @@ from muscle_ros.bag.recording import params_yaml  # noqa: E402
 from muscle_ros.bag.writer import BagWriter  # noqa: E402
 from muscle_ros.runtime.engine import Engine  # noqa: E402
 from muscle_ros.runtime.node_tick import NodeTick  # noqa: E402
-from muscle_ros.runtime.output_messages import OutputMessages  # noqa: E402
 from muscle_ros.tools import replay  # noqa: E402
 
 RATE = 1000.0  # [Hz] of the inputs and of the replay's ticks
@@ -181,12 +180,8 @@ def timed_parts(bag: Path, params: Path, out: Path) -> tuple[float, dict]:
     seconds of the thread that ran it})."""
     with Timers() as timers:
         timers.wrap_generator(BagReader, "batches", "read bag (parse chunks; decompression is one chunk ahead)")
-        timers.wrap(cdr, "decode_joint_state", "decode JointState inputs")
-        timers.wrap(Engine, "on_drive", "engine inputs")
-        timers.wrap(Engine, "on_lengths", "engine inputs")
-        timers.wrap(Engine, "tick", "model (Engine.tick)")
-        timers.wrap(NodeTick, "on_inputs", "decode + apply inputs (compiled)")
-        timers.wrap(OutputMessages, "encode", "build + encode outputs")
+        timers.wrap(NodeTick, "run", "decode + apply inputs, model (NodeTick.run: one compiled call a batch)")
+        timers.wrap(NodeTick, "encode_run", "build + encode outputs (one compiled call a batch)")
         timers.wrap(BagWriter, "write_many", "write output bag (pack records)")
         timers.wrap(BagWriter, "close", "write output bag (pack records)")
         timers.wrap(ChunkWriter, "_compress", SECOND)

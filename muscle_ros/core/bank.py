@@ -87,6 +87,7 @@ class MuscleBank:
         self._state = np.zeros((len(params), len(kernel.STATE)))
         self._shape = (len(params),)
         self._out_shape = (len(kernel.OUTPUTS), len(params))
+        self._nominal = self.nominal_length()
 
     @property
     def size(self) -> int:
@@ -121,15 +122,11 @@ class MuscleBank:
         """Put every muscle at equilibrium for these inputs (None = nominal length, zero velocity,
         min_activation): activation as given, elastic tendons where dF^T/dt = 0. Bad lengths and
         velocities are replaced by the nominal length and 0."""
-        amin = self._column("min_activation")
-        lmt = self._vector(self.nominal_length() if lmt is None else lmt)
+        lmt = self._vector(self._nominal if lmt is None else lmt)
         vmt = self._vector(0.0 if vmt is None else vmt)
-        a = amin if activation is None else np.nan_to_num(self._vector(activation), nan=0.0)
-        a = np.minimum(np.maximum(a, amin), 1.0)
-        self._state[:, kernel.LMT] = self.nominal_length()
-        self._state[:, kernel.VMT] = 0.0
-        out = np.empty((len(kernel.OUTPUTS), self.size))
-        kernel.reset(self._rows, self._state, lmt, vmt, a, out, np.zeros_like(out))
+        a = np.array(self._column("min_activation") if activation is None else self._vector(activation))
+        out = np.empty(self._out_shape)
+        kernel.restart(self._rows, self._state, self._nominal, lmt, vmt, a, out, np.zeros_like(out))
         self._last = out
         return BankOutputs(out, np.zeros(self.size, np.uint8))
 
@@ -140,6 +137,17 @@ class MuscleBank:
             name: {"activation": float(s[i, kernel.A]), "fiber_length": float(s[i, kernel.L])}
             for i, name in enumerate(self.names)
         }
+
+    def tick_arguments(self) -> tuple:
+        """(rows, state, nominal L^MT [m], max_step [s], excitation input?, the last outputs): what a
+        compiled caller of kernel.step and kernel.restart passes them (runtime/compiled_tick.py),
+        which then hands its outputs back with stepped()."""
+        return self._rows, self._state, self._nominal, self.max_step, self._excitation, self._last
+
+    def stepped(self, out) -> None:
+        """The outputs of a step taken by a compiled caller (tick_arguments): the next step holds them
+        where a result is not finite."""
+        self._last = out
 
     def kernel_arrays(self) -> tuple:
         """(parameter rows, state): the arrays kernel.step reads and advances, for code that predicts

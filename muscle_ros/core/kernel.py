@@ -217,6 +217,18 @@ def reset(P, S, lmt, vmt, a, out, last):
 
 
 @jit_noalloc
+def restart(P, S, nominal, lmt, vmt, a, out, last):
+    """reset() as MuscleBank.reset starts the bank: the state's held inputs the nominal L^MT [m]
+    and zero velocity (what a bad lmt or vmt is replaced by), and `a` made an activation in place
+    (NaN taken as 0, then clamped to [min_activation, 1])."""
+    for i in range(P.shape[0]):
+        S[i, LMT], S[i, VMT] = nominal[i], 0.0
+        ai = 0.0 if math.isnan(a[i]) else a[i]
+        a[i] = min(max(ai, P[i, A_MIN]), 1.0)
+    reset(P, S, lmt, vmt, a, out, last)
+
+
+@jit_noalloc
 def keep_fiber_lengths(P, S, fiber_length, keep):
     """Fibre lengths `fiber_length` [m] for the elastic muscles where `keep` (floored at their
     shortest), with the velocity there and no predictor history."""
@@ -254,6 +266,7 @@ def warm_up():
     out, last, flags = np.zeros((len(OUTPUTS), n)), np.zeros((len(OUTPUTS), n)), np.zeros(n, np.uint8)
     lmt, vmt = np.full(n, 0.3), np.zeros(n)
     reset(P, S, lmt, vmt, np.full(n, 0.5), out, last)
+    restart(P, S, lmt, lmt, vmt, np.full(n, 0.5), out, last)
     for excitation in (True, False):
         step(P, S, np.full(n, 0.9), lmt, vmt, 1e-3, 2e-3, excitation, out, flags, last)
         frames = np.full((2, n), 0.3)

@@ -15,7 +15,9 @@ import numpy as np
 
 from muscle_ros.core import MuscleBank, ParameterError
 from muscle_ros.core.bank import MAX_SPEED, BankOutputs
-from muscle_ros.runtime import input_rules
+from muscle_ros.core.kernel import FORCE
+from muscle_ros.runtime import compiled_tick, input_rules
+from muscle_ros.runtime.compiled_tick import MAX_TICK_DT, NO_TICK  # noqa: F401 (MAX_TICK_DT: the engine's API)
 from muscle_ros.runtime.input_rules import (  # noqa: F401 (the reasons are the engine's API)
     CLAMPED,
     DUPLICATE_NAME,
@@ -28,8 +30,6 @@ from muscle_ros.runtime.input_rules import (  # noqa: F401 (the reasons are the 
 )
 from muscle_ros.runtime.joint_space import JointInputs, load_geometry
 from muscle_ros.runtime.tracking_mode import OPEN_LOOP, TrackingMode
-
-MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
 
 
 @dataclass
@@ -77,6 +77,7 @@ class Engine:
         self.joints = joints
         self.tracking = tracking
         input_rules.warm_up()
+        compiled_tick.warm_up(self.bank)
         self._init_inputs()
 
     def _init_inputs(self):
@@ -94,7 +95,7 @@ class Engine:
         self.drive_time, self.length_time, self._stamp, self.rejected_per_muscle = self.times_held
         self.rejected_per_muscle[:] = 0
         self._first_input = np.zeros(n, bool)  # a first drive or length arrived since the last tick
-        self.last_tick_ns: int | None = None
+        self.clock = np.array([NO_TICK])  # the last tick's time [ns] (compiled_tick.advance_clock)
 
     @classmethod
     def from_settings(cls, muscles: dict, settings: dict, joint_map: dict | None = None) -> "Engine":
@@ -128,6 +129,16 @@ class Engine:
                 solve_every=settings.get("tracking.solve_every", 1),
             )
         return engine
+
+    @property
+    def last_tick_ns(self) -> int | None:
+        """The last tick's time [ns], None before the first (and after restart)."""
+        t = int(self.clock[0])
+        return None if t == NO_TICK else t
+
+    @last_tick_ns.setter
+    def last_tick_ns(self, value: int | None) -> None:
+        self.clock[0] = NO_TICK if value is None else value
 
     @property
     def names(self) -> list:
@@ -195,50 +206,57 @@ class Engine:
     def tick(self, now_ns: int, nominal_dt: float) -> Tick:
         """Step every muscle to now_ns with the inputs held so far; nominal_dt [s] is used for
         the first tick and when the clock did not advance."""
-        dt = nominal_dt if self.last_tick_ns is None else (now_ns - self.last_tick_ns) * 1e-9
-        if not (dt > 0.0):
-            dt = nominal_dt
-        dt = min(dt, MAX_TICK_DT)
-        self.last_tick_ns = now_ns
         limit = self.stale_before(now_ns)
         if self.joints is not None:
             self._lengths_from_joints(limit)
         n = len(self.drive)
-        drive, vmt = np.empty(n), np.empty(n)
-        drive_stale, length_stale, length_missing = np.empty(n, bool), np.empty(n, bool), np.empty(n, bool)
+        used, stale = np.empty((2, n)), np.empty((3, n), bool)
+        if self.tracking is None:
+            P, S, nominal, max_step, excitation, last = self.bank.tick_arguments()
+            out, flags = np.empty_like(last), np.empty(n, np.uint8)
+            timeout_ns = now_ns - limit
+            held = (self.values, self.times_held, self._first_input)
+            dt = compiled_tick.tick(
+                now_ns,
+                nominal_dt,
+                self.clock,
+                timeout_ns,
+                *held,
+                P,
+                S,
+                nominal,
+                max_step,
+                excitation,
+                used,
+                stale,
+                out,
+                flags,
+                last,
+            )
+            self.bank.stepped(out)
+            torque = None if self.joints is None else self.joints.torque(out[FORCE])
+            return Tick(now_ns, dt, BankOutputs(out, flags), *stale, torque)
+        dt = compiled_tick.advance_clock(now_ns, nominal_dt, self.clock)
+        drive, vmt = used
         first = input_rules.held_inputs(
-            self.drive,
-            self.drive_time,
-            self.vmt,
-            self.length_time,
-            limit,
-            drive,
-            vmt,
-            drive_stale,
-            length_stale,
-            length_missing,
-            self._first_input,
+            self.drive, self.drive_time, self.vmt, self.length_time, limit, drive, vmt, *stale, self._first_input
         )
         # the frame as it stands is solved first, so that first inputs start the bank at its
         # solution; one tick ahead is solved from the state the step starts from
-        ahead = self.tracking is not None and self.tracking.solves_ahead(self.bank)
-        if self.tracking is not None and not ahead:
+        ahead = self.tracking.solves_ahead(self.bank)
+        if not ahead:
             drive = self.tracking.drive(drive, self.lmt, vmt, limit, dt, self.bank)
         if first:
-            # a muscle's first inputs: start the bank at equilibrium there, that muscle with
-            # da/dt = 0 (activation = its drive), the others keeping their activation
-            state = self.bank.state()
-            kept = np.array([state[name]["activation"] for name in self.names])
-            self.bank.reset(self.lmt, vmt, np.where(self._first_input, drive, kept))
-            self._first_input[:] = False
+            P, S, nominal, *_, last = self.bank.tick_arguments()
+            start = np.empty_like(last)
+            compiled_tick.start_first_inputs(self._first_input, np.array(drive), self.lmt, vmt, P, S, nominal, start)
+            self.bank.stepped(start)
         if ahead:
             drive = self.tracking.drive(drive, self.lmt, vmt, limit, dt, self.bank)
         out = self.bank.step(dt, drive, self.lmt, vmt)
-        torque = None if self.joints is None else self.joints.torque(out.tendon_force)
-        if self.tracking is None:
-            return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing, torque)
+        torque = self.joints.torque(out.tendon_force)
         self.tracking.after_step(torque)
-        return Tick(now_ns, dt, out, drive_stale, length_stale, length_missing, torque, self.tracking.used)
+        return Tick(now_ns, dt, out, *stale, torque, self.tracking.used)
 
     def _lengths_from_joints(self, stale_before_ns: int) -> None:
         """L^MT, dL^MT/dt and their receive times from the held joint states (a muscle's time is

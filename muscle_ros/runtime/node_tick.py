@@ -10,7 +10,8 @@ import numpy as np
 
 from muscle_ros.bag import cdr
 from muscle_ros.core.bank import MAX_SPEED, BankOutputs
-from muscle_ros.runtime import input_rules, joint_space, raw_inputs
+from muscle_ros.runtime import compiled_tick, input_rules, joint_space, raw_inputs
+from muscle_ros.runtime.engine import Tick
 from muscle_ros.runtime.output_messages import OutputMessages
 from muscle_ros.runtime.outputs import (
     geometry_arrays,
@@ -148,6 +149,63 @@ class NodeTick:
             self._take_counts(counts)
         return stamps[:count]
 
+    @property
+    def runs(self) -> bool:
+        """Whether run() can take this engine's ticks (open loop, without a geometry)."""
+        return self.engine.joints is None and self.engine.tracking is None
+
+    def run(self, buffer, starts, ends, topic, topic_roles, receive, events, tick_times) -> tuple:
+        """Input messages and ticks in order, as on_inputs() and tick() would take them one by one,
+        in one compiled call (compiled_tick.run; a message only the Python path takes is handed to
+        it, and the run goes on). events[e] >= 0: input message k = events[e], bytes
+        buffer[starts[k]:ends[k]] of topic code topic[k] (role topic_roles[topic[k]]), received at
+        receive[k] [ns]; events[e] < 0: tick ~events[e] at tick_times[~events[e]] [ns]. Only when
+        `runs`. Returns (outputs, input_flags): ticks x len(BankOutputs.FIELDS) x muscles, ticks x
+        muscles; `last` is the last tick's."""
+        e, bank = self.engine, self.engine.bank
+        codes = np.array([self._codes.get(role, raw_inputs.PYTHON) for role in topic_roles], np.int64)
+        roles = codes[topic] if len(topic) else np.zeros(0, np.int64)
+        P, S, nominal, max_step, excitation, last = bank.tick_arguments()
+        ticks = len(tick_times)
+        outputs, flags = np.empty((ticks, *last.shape)), np.empty((ticks, len(nominal)), np.uint8)
+        stamps, counts = np.zeros(len(starts), np.int64), self._counts
+        counts.fill(0)
+        tick_times = np.asarray(tick_times, np.int64)
+        nominal_dt = 1.0 / self.settings["rate_hz"]
+        timeout_ns = -e.stale_before(0)
+        held = (e.values, e.times_held, e._first_input, float(e.velocity_filter_time_constant), MAX_SPEED)
+        used, stale, dts = np.empty((2, len(nominal))), np.empty((3, len(nominal)), bool), np.empty(ticks)
+        first = 0
+        while True:
+            first = compiled_tick.run(
+                buffer, starts, ends, roles, receive, events, first, tick_times,
+                self._sections, self._layout, self._layout_idx, self._layout_pos, *held,
+                *_NO_JOINTS, joint_space.MAX_JOINT_SPEED, *_NO_REFERENCE, stamps, counts,
+                nominal_dt, e.clock, timeout_ns, P, S, nominal, max_step, excitation, last,
+                used, stale, outputs, flags, dts,
+            )  # fmt: skip
+            if first == len(events):
+                break
+            k = events[first]  # a message for the Python path (which changes no model state)
+            data = bytes(buffer[starts[k] : ends[k]])
+            if (
+                self._python_input(topic_roles[topic[k]], data, int(receive[k])) is not None
+                and roles[k] != raw_inputs.PYTHON
+            ):
+                self._cache_layout(roles[k], data)
+            first += 1
+        if counts.any():
+            self._take_counts(counts)
+        if ticks:
+            bank.stepped(outputs[-1])
+            self.last = Tick(int(tick_times[-1]), float(dts[-1]), BankOutputs(outputs[-1], flags[-1]), *stale)
+        return outputs, flags
+
+    def warm_up_run(self) -> None:
+        """Compile (or load from numba's cache) run() for this engine: an empty run."""
+        none = np.zeros(0, np.int64)
+        self.run(np.frombuffer(b"", np.uint8), none, none, none, [], none, none, none)
+
     def _take_counts(self, counts) -> None:
         """The compiled path's counts (role x column) into the engine's counts by key."""
         e = self.engine
@@ -199,14 +257,23 @@ class NodeTick:
         """Step to now_ns; [(role, CDR bytes)] of every output, in publishing order."""
         self.last = self.engine.tick(now_ns, 1.0 / self.settings["rate_hz"])
         details = self.settings["publish_details"]
-        if self._outputs[0] != details:
-            self._outputs = (details, OutputMessages(self.engine.names, details))
-        messages = self._outputs[1].encode(now_ns, self.last.outputs.buffer)
+        messages = self._messages().encode(now_ns, self.last.outputs.buffer)
         if self.engine.joints is not None:
             messages += geometry_outputs(now_ns, self.engine.joints, details)
         if self.engine.tracking is not None:
             messages += tracking_outputs(now_ns, self.engine, details)
         return messages
+
+    def encode_run(self, tick_times, outputs) -> list:
+        """tick()'s messages of each tick of a run (run()'s outputs), one list per tick."""
+        return self._messages().encode_run(tick_times, outputs)
+
+    def _messages(self) -> OutputMessages:
+        """The per-muscle output messages for the current publish_details."""
+        details = self.settings["publish_details"]
+        if self._outputs[0] != details:
+            self._outputs = (details, OutputMessages(self.engine.names, details))
+        return self._outputs[1]
 
     def arrays(self) -> dict:
         """{role: (position, velocity, effort)} of the last tick's outputs."""

@@ -46,6 +46,13 @@ def write(buffer, starts, copies, sec, nsec, out):
             values[i] = out[row, i]
 
 
+@jit_noalloc
+def write_run(buffers, starts, copies, secs, nsecs, outs):
+    """write() of tick j's stamp (secs[j], nsecs[j]) and outputs outs[j] into buffers[j], each tick."""
+    for j in range(outs.shape[0]):
+        write(buffers[j], starts, copies, secs[j], nsecs[j], outs[j])
+
+
 class OutputMessages:
     """The output messages of one name list: muscle_node's, with or without the detail topics, or
     those of `layout` ((role, (row of position, velocity, effort; -1: empty)), ...)."""
@@ -82,6 +89,18 @@ class OutputMessages:
         view = self._view
         return [(role, bytes(view[a:b])) for role, (a, b) in zip(self.roles, self._bounds)]
 
+    def encode_run(self, times_ns, outs) -> list:
+        """encode() of each tick j of a run: stamped times_ns[j], values outs[j]; one list per tick."""
+        secs, nsecs = np.divmod(np.asarray(times_ns, np.int64), 1_000_000_000)
+        buffers = np.tile(self.buffer, (len(outs), 1))
+        write_run(buffers, self.starts, self.copies, secs, nsecs, outs)
+        view, size = memoryview(buffers.reshape(-1)), self.buffer.size
+        bounds = list(zip(self.roles, self._bounds))
+        return [
+            [(role, bytes(view[at + a : at + b])) for role, (a, b) in bounds] for at in range(0, size * len(outs), size)
+        ]
+
     def warm_up(self, out) -> None:
-        """Compile (or load from numba's cache) write() for `out`'s type."""
+        """Compile (or load from numba's cache) write() and write_run() for `out`'s type."""
         self.encode(0, out)
+        self.encode_run([0], out[np.newaxis])

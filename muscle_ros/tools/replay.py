@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from muscle_ros.bag import cdr
+from muscle_ros.bag.chunks import MessageBatch
 from muscle_ros.bag.reader import BagError, BagMessage, BagReader, BagWarning
 from muscle_ros.bag.recording import (
     CONTROL_ROLE,
@@ -53,10 +54,11 @@ from muscle_ros.bag.recording import (
 )
 from muscle_ros.bag.writer import BagWriter, BufferedWriter
 from muscle_ros.core import ParameterError
+from muscle_ros.core.bank import BankOutputs
 from muscle_ros.runtime.engine import Engine
 from muscle_ros.runtime.node_parameters import apply_changes
 from muscle_ros.runtime.node_tick import COORDINATE_ROLES, NodeTick
-from muscle_ros.runtime.outputs import parameter_snapshot
+from muscle_ros.runtime.outputs import output_arrays, parameter_snapshot
 from muscle_ros.runtime.params_file import (  # noqa: F401 (read_parameters: also the replay's API)
     NodeParameters,
     ParamsFileError,
@@ -328,6 +330,72 @@ class Replayer:
         """(position, velocity, effort) of the last tick's output message of `role`."""
         return self.node_tick.arrays()[role]
 
+    def replay(self, batch, topic_roles: list, events, tick_times) -> list:
+        """Input messages of a bag batch and ticks, in order: events[e] >= 0 is the batch's message
+        k = events[e] (an input of role topic_roles[batch.topic[k]]), events[e] < 0 the tick
+        ~events[e] at tick_times[~events[e]] [ns]. What on_input() and tick() do for each, in one
+        compiled run when the engine allows it (NodeTick.run). Returns each tick's messages."""
+        if not self.node_tick.runs:
+            return self._replay_each(batch, topic_roles, events, tick_times)
+        self.apply_inputs()
+        buffer = batch.buffer
+        outputs, flags = self.node_tick.run(
+            np.frombuffer(buffer, np.uint8),
+            batch.start,
+            batch.end,
+            batch.topic,
+            topic_roles,
+            batch.log_time_ns,
+            events,
+            tick_times,
+        )
+        self._run = (outputs, flags)
+        tick_times = np.asarray(tick_times, np.int64).tolist()
+        encoded = self.node_tick.encode_run(tick_times, outputs)
+        self.ticks += len(tick_times)
+        if self.writer is not None:
+            topics, sequence = self.topics, self._sequence
+            input_topics = [topics.get(role) for role in topic_roles]
+            topic, start, end = batch.topic.tolist(), batch.start.tolist(), batch.end.tolist()
+            log, publish = batch.log_time_ns.tolist(), batch.publish_time_ns.tolist()
+            rows = []
+            for k in np.asarray(events).tolist():
+                if k >= 0:
+                    rows.append((input_topics[topic[k]], buffer[start[k] : end[k]], log[k], publish[k], next(sequence)))
+                else:
+                    now = tick_times[~k]
+                    rows += [(topics[role], data, now, None, next(sequence)) for role, data in encoded[~k]]
+            self.writer.write_many(rows)
+        if self.on_tick is not None:
+            details = self.settings["publish_details"]
+            for now, out, flag in zip(tick_times, outputs, flags):
+                self.on_tick(now, dict(output_arrays(BankOutputs(out, flag), details)))
+        return encoded
+
+    def run_arrays(self, j: int, role: str) -> tuple:
+        """(position, velocity, effort) of output `role` at tick j of the last replay() run."""
+        outputs, flags = self._run
+        return dict(output_arrays(BankOutputs(outputs[j], flags[j]), self.settings["publish_details"]))[role]
+
+    def _replay_each(self, batch, topic_roles, events, tick_times) -> list:
+        """replay() a message and a tick at a time."""
+        encoded, topics = [], batch.topics
+        for k in np.asarray(events).tolist():
+            if k >= 0:
+                code = int(batch.topic[k])
+                message = BagMessage(
+                    topics[code],
+                    batch.types[code],
+                    int(batch.log_time_ns[k]),
+                    int(batch.publish_time_ns[k]),
+                    batch.data(k),
+                    int(batch.sequence[k]),
+                )
+                self.on_input(topic_roles[code], message)
+            else:
+                encoded.append(self.tick(int(tick_times[~k])))
+        return encoded
+
 
 def run_recorded(
     reader, replayer: Replayer, inputs: dict, control: str | None, outputs: dict, verifier, progress
@@ -335,33 +403,92 @@ def run_recorded(
     """Replay a muscle_node recording in sequence order: its inputs, control events and ticks.
 
     The bag is read a chunk at a time (BagReader.batches); without a verifier, the recorded outputs
-    other than tendon_force (whose log times are the ticks) are skipped without being looked at."""
+    other than tendon_force (whose log times are the ticks) are skipped without being looked at.
+    Between control events, a batch's inputs and ticks are replayed in one Replayer.replay call,
+    then its recorded outputs compared."""
     roles = {topic: role for role, topic in {**inputs, **outputs}.items()}
     force_topic = outputs["tendon_force"]
     wanted = [*roles, *([control] if control else [])]
-    current = {}
+    current = {}  # the last tick's messages {role: CDR bytes}
     for batch in reader.batches(topics=wanted, order="sequence"):
-        names, types = batch.topics, batch.types
-        kinds = [_kind(name, roles.get(name), control, force_topic) for name in names]
+        names = batch.topics
+        kinds = np.array([_kind(name, roles.get(name), control, force_topic) for name in names], np.int64)
         if verifier is None:
-            batch = batch.take(np.array([kind != _OUTPUT for kind in kinds])[batch.topic])
+            batch = batch.take((kinds != _OUTPUT)[batch.topic])
         role_of = [roles.get(name) for name in names]
-        for code, log, publish, sequence, data in batch.rows():
-            kind = kinds[code]
-            if kind == _FORCE:
-                current = dict(replayer.tick(log))
-                progress.update(log)
-                if verifier is not None:
-                    verifier.ticks += 1
-                    role = role_of[code]
-                    verifier.compare(names[code], log, data, current[role], partial(replayer.arrays, role))
-            elif kind == _OUTPUT:
-                role = role_of[code]
-                verifier.compare(names[code], log, data, current.get(role), partial(replayer.arrays, role))
-            elif kind == _INPUT:
-                replayer.on_input(role_of[code], BagMessage(names[code], types[code], log, publish, data, sequence))
-            else:
-                replayer.on_control(BagMessage(names[code], types[code], log, publish, data, sequence))
+        kind = kinds[batch.topic] if len(batch) else np.zeros(0, np.int64)
+        controls = np.flatnonzero(kind == _CONTROL).tolist()
+        begin = 0
+        for end in [*controls, len(batch)]:
+            if end > begin:
+                current = _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, current)
+                progress.update(int(batch.log_time_ns[end - 1]))
+            if end < len(batch):
+                code = int(batch.topic[end])
+                replayer.on_control(
+                    BagMessage(
+                        names[code],
+                        batch.types[code],
+                        int(batch.log_time_ns[end]),
+                        int(batch.publish_time_ns[end]),
+                        batch.data(end),
+                        int(batch.sequence[end]),
+                    )
+                )
+            begin = end + 1
+
+
+def _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, current) -> dict:
+    """Messages begin..end of a batch (no control event among them): their inputs and ticks replayed,
+    then each recorded output compared with the replayed message of the tick before it (`current`:
+    the messages of the tick before the segment). Returns the last tick's messages."""
+    if not replayer.node_tick.runs:
+        return _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, current)
+    part = kind[begin:end]
+    positions = np.arange(begin, end)
+    replayed = (part == _INPUT) | (part == _FORCE)
+    ticks = np.cumsum(part == _FORCE) - 1  # per message, the tick it follows (-1: one before the segment)
+    events = np.where(part == _FORCE, ~ticks, positions)[replayed]
+    encoded = replayer.replay(batch, role_of, events, batch.log_time_ns[begin:end][part == _FORCE])
+    messages = [dict(tick) for tick in encoded]
+    if verifier is not None:
+        names, codes = batch.topics, batch.topic
+        for p, j, k in zip(positions[~replayed | (part == _FORCE)].tolist(), *_compared(part, ticks, replayed)):
+            code = int(codes[p])
+            role = role_of[code]
+            if k == _FORCE:
+                verifier.ticks += 1
+            tick = messages[j] if j >= 0 else current
+            arrays = partial(replayer.run_arrays, j, role) if j >= 0 else partial(replayer.arrays, role)
+            verifier.compare(names[code], int(batch.log_time_ns[p]), batch.data(p), tick.get(role), arrays)
+    return messages[-1] if messages else current
+
+
+def _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, current) -> dict:
+    """_replay_segment a message at a time (an engine NodeTick.run does not take)."""
+    names = batch.topics
+    for p in range(begin, end):
+        code, log, data = int(batch.topic[p]), int(batch.log_time_ns[p]), batch.data(p)
+        role = role_of[code]
+        if kind[p] == _INPUT:
+            message = BagMessage(
+                names[code], batch.types[code], log, int(batch.publish_time_ns[p]), data, int(batch.sequence[p])
+            )
+            replayer.on_input(role, message)
+            continue
+        if kind[p] == _FORCE:
+            current = dict(replayer.tick(log))
+            if verifier is None:
+                continue
+            verifier.ticks += 1
+        verifier.compare(names[code], log, data, current.get(role), partial(replayer.arrays, role))
+    return current
+
+
+def _compared(part, ticks, replayed) -> tuple:
+    """(tick, kind) lists of the recorded outputs of a segment (tendon_force included)."""
+    compared = ~replayed | (part == _FORCE)
+    return ticks[compared].tolist(), part[compared].tolist()
 
 
 _CONTROL, _INPUT, _FORCE, _OUTPUT = range(4)
@@ -379,25 +506,46 @@ def _kind(topic: str, role: str | None, control: str | None, force_topic: str) -
 
 
 def run_fixed(reader, replayer: Replayer, inputs: dict, rate_hz: float, progress) -> None:
-    """Ticks every 1/rate_hz from the first input's log time to the last; inputs applied when due."""
+    """Ticks every 1/rate_hz from the first input's log time to the last; inputs applied when due
+    (the ticks due before an input, those due before its log time and every earlier one's)."""
     roles = {topic: role for role, topic in inputs.items()}
-    start = None
+    start = last = None
     k = 0
     for batch in reader.batches(topics=list(roles)):
-        names, types = batch.topics, batch.types
-        for code, t, publish, sequence, data in batch.rows():
-            if start is None:
-                start = t
-            while (due := start + round(k * 1e9 / rate_hz)) < t:
-                replayer.tick(due)
-                k += 1
-            replayer.on_input(roles[names[code]], BagMessage(names[code], types[code], t, publish, data, sequence))
-            last = t
-            progress.update(t)
+        if not len(batch):
+            continue
+        log = batch.log_time_ns
+        if start is None:
+            start = int(log[0])
+        reached = np.maximum.accumulate(log)
+        due = _due(start, rate_hz, k, int(reached[-1]))
+        due = due[due < reached[-1]]
+        before = np.searchsorted(due, reached, side="left")  # ticks before each message
+        events = np.full(len(log) + len(due), -1, np.int64)
+        at = np.arange(len(log)) + before
+        events[at] = np.arange(len(log))
+        ticks = np.ones(len(events), bool)
+        ticks[at] = False
+        events[ticks] = ~np.arange(len(due))
+        replayer.replay(batch, [roles.get(name) for name in batch.topics], events, due)
+        k += len(due)
+        last = int(log[-1])
+        progress.update(last)
     if start is not None:
-        while (due := start + round(k * 1e9 / rate_hz)) <= last:
-            replayer.tick(due)
-            k += 1
+        due = _due(start, rate_hz, k, last)
+        due = due[due <= last]
+        replayer.replay(_NO_MESSAGES, [], ~np.arange(len(due)), due)
+
+
+_NONE = np.zeros(0, np.int64)
+_NO_MESSAGES = MessageBatch([], [], _NONE, _NONE, _NONE, _NONE, b"", _NONE, _NONE)
+
+
+def _due(start: int, rate_hz: float, k: int, until: int) -> np.ndarray:
+    """Tick times start + round(k' 1e9 / rate_hz) [ns] for k' = k, k + 1, ... up to the first at or
+    after `until` (Python's round: half to even, as np.rint)."""
+    count = max(int(np.ceil((until - start) * rate_hz / 1e9)) - k + 2, 1)
+    return start + np.rint(np.arange(k, k + count) * 1e9 / rate_hz).astype(np.int64)
 
 
 def default_output(path: Path) -> Path:

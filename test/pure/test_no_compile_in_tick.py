@@ -5,7 +5,7 @@ import numpy as np
 
 from muscle_ros.bag import cdr
 from muscle_ros.core import MuscleBank, kernel
-from muscle_ros.runtime import input_rules, raw_inputs
+from muscle_ros.runtime import compiled_tick, input_rules, raw_inputs
 from muscle_ros.runtime.engine import Engine
 from muscle_ros.runtime.node_tick import NodeTick
 
@@ -24,11 +24,14 @@ DISPATCHERS = (
     kernel.step,
     kernel.run,
     kernel.reset,
+    kernel.restart,
     kernel.keep_fiber_lengths,
     input_rules.take_drive,
     input_rules.take_lengths,
     input_rules.held_inputs,
     raw_inputs.apply_batch,
+    compiled_tick.tick,
+    compiled_tick.start_first_inputs,
 )
 
 

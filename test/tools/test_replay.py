@@ -18,6 +18,7 @@ from muscle_ros.bag.reader import BagReader
 from muscle_ros.bag.recording import METADATA_NAME, decode_control
 from muscle_ros.bag.writer import BagWriter
 from muscle_ros.runtime.engine import Engine
+from muscle_ros.runtime.node_tick import NodeTick
 from muscle_ros.runtime.roles import OUTPUT_ROLES
 from muscle_ros.tools import replay
 
@@ -156,6 +157,60 @@ def test_live_node_recording_verifies_after_sigint(ros, tmp_path, capsys):
 
 
 # ---- foreign bags, topics, parameters ------------------------------------------------------
+def bag_records(bag) -> list:
+    """Every message of a bag: (topic, log time, publish time, sequence, bytes), in file order."""
+    with BagReader(bag) as r:
+        return [(m.topic, m.log_time_ns, m.publish_time_ns, m.sequence, m.data) for m in r.messages(order="sequence")]
+
+
+def replayed(bag, params, mapping, out, per_message, monkeypatch, capsys) -> tuple:
+    """(the output bag's records, every tick's outputs an on_tick observer saw) of a replay of `bag`
+    (with a params file and {role: topic} when given), through the compiled runs of NodeTick.run
+    or (per_message) one message and one tick at a time."""
+    args = [bag, *(["--params-file", params] if params else [])]
+    args += [a for role, topic in mapping.items() for a in ("--topic", f"{role}={topic}")]
+    with monkeypatch.context() as m:
+        if per_message:
+            m.setattr(NodeTick, "runs", property(lambda self: False))
+        status, _, err = run(capsys, *args, "--output", out)
+        assert status == 0, err
+        seen = []
+        source = replay.open_source(bag, params, mapping)
+        try:
+            replay.replay_offline(
+                source,
+                params is not None,
+                mapping,
+                write=False,
+                progress=False,
+                on_tick=lambda *tick: seen.append(tick),
+            )
+        finally:
+            source.reader.close()
+    return bag_records(out), seen
+
+
+@pytest.mark.parametrize("scenario", ["rigid_activation", "elastic_excitation", "all_models", "foreign"])
+def test_compiled_runs_replay_what_one_message_and_tick_at_a_time_does(scenario, tmp_path, monkeypatch, capsys):
+    """The replay's fast path (NodeTick.run: a chunk's inputs and ticks in one compiled call) writes
+    the bag, byte for byte, that the node's own path (on_inputs, tick) writes, and shows an on_tick
+    observer the same outputs: recorded ticks with parameter changes and resets between runs, and
+    fixed-rate ticks of a bag from another tool."""
+    bag, params, mapping = GOLDEN / scenario, None, {}
+    if scenario == "foreign":
+        bag, params = foreign_bag(tmp_path / "foreign", n=1500), params_file(tmp_path, rate_hz=1000)
+        mapping = {"excitation": "/emg/envelope", "musculotendon_state": "/mt/state"}
+    fast, fast_ticks = replayed(bag, params, mapping, tmp_path / "fast", False, monkeypatch, capsys)
+    slow, slow_ticks = replayed(bag, params, mapping, tmp_path / "slow", True, monkeypatch, capsys)
+    assert len(fast) == len(slow) > 1000 and fast == slow
+    assert len(fast_ticks) == len(slow_ticks) > 300
+    for (t, a), (t_slow, a_slow) in zip(fast_ticks, slow_ticks):
+        assert t == t_slow and a.keys() == a_slow.keys()
+        for role in a:
+            for field, field_slow in zip(a[role], a_slow[role]):
+                np.testing.assert_array_equal(field, field_slow)
+
+
 def test_foreign_bag_replays_at_the_fixed_rate_like_the_engine(tmp_path, capsys):
     bag = foreign_bag(tmp_path / "foreign")
     status, out, err = run(

@@ -1,0 +1,119 @@
+"""The engine's tick as one compiled call, and runs of ticks with their input messages
+(compiled_tick.py, NodeTick.run): the same outputs, flags, counts and state, bit for bit, as the
+node's path of one on_inputs() call per message and one tick() per tick."""
+
+import numpy as np
+import pytest
+
+from muscle_ros.bag import cdr
+from muscle_ros.runtime.engine import Engine
+from muscle_ros.runtime.node_tick import NodeTick
+
+MUSCLES = {
+    "sol": {
+        "model": "3b",
+        "curves": "thelen2003",
+        "max_isometric_force": 3549.0,
+        "optimal_fiber_length": 0.05,
+        "tendon_slack_length": 0.25,
+        "pennation_angle_at_optimal": 0.436,
+    },
+    "ta": {"model": "2a", "max_isometric_force": 905.0, "optimal_fiber_length": 0.098, "tendon_slack_length": 0.223},
+    "f": {"model": "1a", "max_isometric_force": 100.0},
+}
+NAMES = list(MUSCLES)
+MS = 1_000_000  # [ns]
+
+
+def events(mode: str) -> list:
+    """(kind, ...) events: ticks before any input, first inputs, a renamed layout (Python path), bad
+    bytes, a mismatched message, an unknown name, a non-finite value, lengths without velocities,
+    and a gap longer than input_timeout."""
+    lmt = [0.28, 0.31, 0.3]
+    t, out = 0, []
+
+    def msg(role, names, position, velocity=(), sec=0):
+        out.append(("input", role, cdr.encode_joint_state(sec, t % 10**9, "", names, position, velocity, []), t))
+
+    def tick():
+        out.append(("tick", t))
+
+    for k in range(40):
+        t = (k + 1) * MS
+        if k == 3:
+            msg(mode, NAMES, [0.5, 0.2, 0.9])
+        if 5 <= k < 30 and k % 2:
+            msg("musculotendon_state", NAMES, [x + 1e-4 * k for x in lmt], [0.01, -0.02, 0.0])
+        if k == 8:
+            msg(mode, NAMES[::-1], [0.7, 0.4, 0.1])  # a new name section: the Python path, then cached
+        if k == 10:
+            out.append(("input", mode, b"\x00\x01\x00\x00garbage", t))
+            msg(mode, NAMES, [0.5, 0.2])  # mismatched
+            msg(mode, [*NAMES, "nobody"], [0.5, 0.2, 0.9, 1.0])
+            msg(mode, NAMES, [np.nan, 1.5, -0.5])
+        if k == 12:
+            msg(mode, NAMES[::-1], [0.6, 0.3, 0.2])
+        if k in (14, 16, 18):
+            msg("musculotendon_state", NAMES, [x + 2e-4 * k for x in lmt], sec=k)  # differentiated
+        tick()
+    for k in range(3):  # after 200 ms without inputs: stale
+        t = 250 * MS + k * MS
+        tick()
+    return out
+
+
+def engine_and_tick(mode):
+    engine = Engine(MUSCLES, input_mode=mode, input_timeout=0.1)
+    return engine, NodeTick(engine, {"input_mode": mode, "rate_hz": 1000.0, "publish_details": True})
+
+
+@pytest.mark.parametrize("mode", ["excitation", "activation"])
+def test_a_run_equals_one_message_and_one_tick_at_a_time(mode):
+    plan = events(mode)
+    one_engine, one = engine_and_tick(mode)
+    expected = []
+    for kind, *rest in plan:
+        if kind == "input":
+            one.on_inputs([tuple(rest)])
+        else:
+            expected.append(one.tick(rest[0]))
+            expected[-1] = (one.last.outputs.buffer, one.last.outputs.input_flags)
+    run_engine, node = engine_and_tick(mode)
+    inputs = [rest for kind, *rest in plan if kind == "input"]
+    data = b"".join(d for _, d, _ in inputs)
+    ends = np.cumsum([len(d) for _, d, _ in inputs])
+    roles = [mode, "musculotendon_state"]
+    topic = np.array([roles.index(r) for r, _, _ in inputs], np.int64)
+    order, k, j, times = [], 0, 0, []
+    for kind, *rest in plan:
+        if kind == "input":
+            order.append(k)
+            k += 1
+        else:
+            order.append(~j)
+            times.append(rest[0])
+            j += 1
+    outputs, flags = node.run(
+        np.frombuffer(data, np.uint8),
+        ends - [len(d) for _, d, _ in inputs],
+        ends,
+        topic,
+        roles,
+        np.array([r for _, _, r in inputs], np.int64),
+        np.array(order, np.int64),
+        times,
+    )
+    assert len(outputs) == len(expected) == 43
+    for (buffer, flag), out, f in zip(expected, outputs, flags):
+        np.testing.assert_array_equal(out, buffer)
+        np.testing.assert_array_equal(f, flag)
+    assert run_engine.counts == one_engine.counts and len(one_engine.counts) >= 5
+    np.testing.assert_array_equal(run_engine.bank.kernel_arrays()[1], one_engine.bank.kernel_arrays()[1])
+    np.testing.assert_array_equal(run_engine.times_held, one_engine.times_held)
+    np.testing.assert_array_equal(run_engine.values, one_engine.values)
+    assert run_engine.last_tick_ns == one_engine.last_tick_ns == 252 * MS
+    for field in ("time_ns", "dt", "drive_stale", "length_stale", "length_missing"):
+        np.testing.assert_array_equal(getattr(node.last, field), getattr(one.last, field))
+    assert node.last.drive_stale.all() and node.last.length_stale.all()  # the gap: every input stale
+    # the next ticks go on alike, whichever path took the run
+    np.testing.assert_array_equal(node.tick(253 * MS)[0][1], one.tick(253 * MS)[0][1])
