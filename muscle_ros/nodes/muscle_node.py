@@ -36,7 +36,7 @@ from muscle_ros.runtime.node_parameters import (
     joint_parameter,
     muscle_parameter,
 )
-from muscle_ros.runtime.node_tick import NodeTick
+from muscle_ros.runtime.node_tick import UNDECODABLE, NodeTick
 from muscle_ros.runtime.outputs import parameter_snapshot
 from muscle_ros.runtime.record_root import confine, free_bag, resolve_root
 from muscle_ros.runtime.roles import DETAIL_ROLES, GEOMETRY_ROLES, REFERENCE_ROLE, TRACKING_ROLES
@@ -60,6 +60,7 @@ class MuscleNodeBehaviour:
 
     engine = recorder = None  # until configured, and after _teardown()
     _timer = None  # the tick timer while ticking
+    _undecodable = 0  # undecodable inputs counted when the last warning was given
 
     def _configure(self):
         """Declare and validate the parameters, build the engine, create the topics, services and
@@ -278,23 +279,26 @@ class MuscleNodeBehaviour:
         if self._timer is None:
             self._apply_pending()
 
-    def _apply_pending(self, record_now: bool = True) -> list:
+    def _apply_pending(self) -> None:
         """Apply every message received since the last call, in arrival order, each with its
-        receive time; return them as recorder items (recorded here unless record_now is False)."""
+        receive time (and record them)."""
         taken = self.pending.take()
-        if not taken:
-            return []
-        stamps = self.node_tick.on_inputs(taken)
-        if stamps.min() < 0:
+        if taken:
+            self._received(taken, self.node_tick.on_inputs(taken))
+
+    def _received(self, taken, stamps, now=None, messages=()) -> None:
+        """After applying the `taken` messages (their header stamps `stamps`): a warning if one did
+        not decode; recording, them (publish time: their stamp) and a tick's `messages` at `now`,
+        in one hand-off."""
+        undecodable = self.engine.counts[UNDECODABLE]
+        if undecodable != self._undecodable:
+            self._undecodable = undecodable
             self.get_logger().warning("undecodable JointState input", throttle_duration_sec=5.0)
-        if self.recorder is None:
-            return []
-        items = [
-            (role, data, now, stamp if stamp > 0 else now) for (role, data, now), stamp in zip(taken, stamps.tolist())
-        ]
-        if record_now:
-            self._record(items)
-        return items
+        if self.recorder is not None:
+            items = [
+                (role, data, t, stamp if stamp > 0 else t) for (role, data, t), stamp in zip(taken, stamps.tolist())
+            ]
+            self._record(items + [(role, data, now, None) for role, data in messages])
 
     def _record(self, items) -> None:
         """Hand (role, data, log time, publish time or None) items to the recorder in one go, if recording."""
@@ -311,13 +315,13 @@ class MuscleNodeBehaviour:
         until = self._timer.time_until_next_call()
         self._next_slot_ns = None if until is None else now + until
         period = 1.0 / self.settings["rate_hz"]
-        items = self._apply_pending(record_now=False)
-        messages = self.node_tick.tick(now)
+        taken = self.pending.take()
+        messages, stamps = self.node_tick.step(taken, now)
         publishers = self._output_publishers
         for role, data in messages:
             publishers[role].publish(data)
-        if self.recorder is not None:
-            self._record(items + [(role, data, now, None) for role, data in messages])
+        if taken or self.recorder is not None:
+            self._received(taken, stamps, now, messages)
         self._flags_period |= self.node_tick.last.outputs.input_flags
         interval = None if self._last_tick_wall is None else wall - self._last_tick_wall
         self._last_tick_wall = wall

@@ -1,9 +1,12 @@
 """The engine's tick as one compiled call (no ROS here): the tick's time step, the inputs held for
-it (input rules), the first inputs' start at equilibrium and the model step; and runs of ticks with
-the raw input messages between them, in one call (the replay's fast path, NodeTick.run).
+it (input rules), the first inputs' start at equilibrium and the model step; the node's tick with
+its input messages before it and its output messages after it, in one call (NodeTick.step); and
+runs of ticks with the raw input messages between them, in one call (the replay's fast path,
+NodeTick.run).
 
-Each part is the one implementation of its rule: held_inputs (input_rules.py), apply_message
-(raw_inputs.py), kernel.restart and kernel.step (core/kernel.py).
+Each part is the one implementation of its rule: held_inputs (input_rules.py), apply_message and
+apply_batch (raw_inputs.py), kernel.restart and kernel.step (core/kernel.py), write
+(output_messages.py).
 """
 
 from __future__ import annotations
@@ -13,7 +16,8 @@ import numpy as np
 from muscle_ros.core import kernel
 from muscle_ros.jit import jit
 from muscle_ros.runtime.input_rules import NEVER, held_inputs
-from muscle_ros.runtime.raw_inputs import apply_message
+from muscle_ros.runtime.output_messages import write
+from muscle_ros.runtime.raw_inputs import apply_batch, apply_message
 
 MAX_TICK_DT = 1.0  # a tick after a longer pause [s] integrates only this much (the clock jumped)
 NO_TICK = np.iinfo(np.int64).min  # clock[0] before the first tick
@@ -192,6 +196,102 @@ def run(
             last if j == 0 else out[j - 1],
         )
     return events.size
+
+
+@jit
+def step(
+    data,
+    meta,
+    first,
+    sections,
+    layout,
+    layout_idx,
+    layout_pos,
+    values,
+    times_held,
+    first_input,
+    filter_time_constant,
+    max_speed,
+    joint_rows,
+    joint_held,
+    joint_times,
+    joint_clamped,
+    joint_time_constant,
+    max_joint_speed,
+    reference,
+    reference_time,
+    stamps_out,
+    counts_out,
+    now,
+    nominal_dt,
+    clock,
+    timeout_ns,
+    P,
+    S,
+    nominal,
+    max_step,
+    excitation,
+    last,
+    used,
+    stale,
+    out,
+    flags,
+    buffer,
+    starts,
+    copies,
+):
+    """The node's tick in one call: the messages first.. (raw_inputs.apply_batch, whose arguments
+    these are), then, when every one was applied, the tick at `now` [ns] (tick(), whose arguments
+    these are) and its output messages (output_messages.write into `buffer`). Returns (the index
+    of the first message the Python path must handle, before any tick, or len(meta); the tick's
+    dt [s] (0 before it); whether counts_out holds a count)."""
+    k = apply_batch(
+        data,
+        meta,
+        first,
+        sections,
+        layout,
+        layout_idx,
+        layout_pos,
+        values,
+        times_held,
+        first_input,
+        filter_time_constant,
+        max_speed,
+        joint_rows,
+        joint_held,
+        joint_times,
+        joint_clamped,
+        joint_time_constant,
+        max_joint_speed,
+        reference,
+        reference_time,
+        stamps_out,
+        counts_out,
+    )
+    if k < meta.shape[0]:
+        return k, 0.0, counts_out.any()
+    dt = tick(
+        now,
+        nominal_dt,
+        clock,
+        timeout_ns,
+        values,
+        times_held,
+        first_input,
+        P,
+        S,
+        nominal,
+        max_step,
+        excitation,
+        used,
+        stale,
+        out,
+        flags,
+        last,
+    )
+    write(buffer, starts, copies, now // 1_000_000_000, now % 1_000_000_000, out)
+    return k, dt, counts_out.any()
 
 
 def warm_up(bank) -> None:

@@ -91,6 +91,8 @@ class NodeTick:
         self._outputs = (None, None)  # (publish_details, its OutputMessages)
         for details in (False, True):
             OutputMessages(engine.names, details).warm_up(np.zeros((len(BankOutputs.FIELDS), len(engine.names))))
+        if self.runs:
+            self._warm_up_step()
 
     def on_input(self, role: str, data: bytes, receive_ns: int) -> int | None:
         """One raw input message of `role`, received at receive_ns [ns]: applied to the engine.
@@ -103,40 +105,51 @@ class NodeTick:
         """on_input of each (role, data, receive_ns) in order, in as few compiled calls as the
         messages' name sections allow; their header stamps [ns] (0: none, -1: undecodable) in an
         array that the next call overwrites."""
-        if not items:
-            return []
+        return self._take(items)[0] if items else []
+
+    def step(self, items, now_ns: int) -> tuple:
+        """on_inputs(items), then tick(now_ns): (the tick's messages, the items' header stamps);
+        when `runs`, inputs, tick and messages in one compiled call (compiled_tick.step)."""
+        if not self.runs:
+            stamps = self.on_inputs(items)
+            return self.tick(now_ns), stamps
+        bank = self.engine.bank
+        messages = self._messages()
+        P, S, nominal, max_step, excitation, last = bank.tick_arguments()
+        n = len(nominal)
+        out, flags = np.empty_like(last), np.empty(n, np.uint8)
+        used, stale = np.empty((2, n)), np.empty((3, n), bool)
+        timeout_ns = -self.engine.stale_before(0)
+        tick = (now_ns, 1.0 / self.settings["rate_hz"], self.engine.clock, timeout_ns, P, S, nominal, max_step)
+        tick += (excitation, last, used, stale, out, flags, messages.buffer, messages.starts, messages.copies)
+        stamps, dt = self._take(items, tick)
+        bank.stepped(out)
+        self.last = Tick(now_ns, dt, BankOutputs(out, flags), *stale)
+        return messages.current(), stamps
+
+    def _take(self, items, tick=None) -> tuple:
+        """Apply items (on_inputs), and with `tick` (compiled_tick.step's arguments from `now`)
+        tick after them in the same compiled call: (the stamps, the tick's dt [s] or None)."""
         e = self.engine
         codes, python = self._codes, raw_inputs.PYTHON
-        meta = np.array([(len(data), codes.get(role, python), t) for role, data, t in items], np.int64)
+        meta = np.array([(len(data), codes.get(role, python), t) for role, data, t in items], np.int64).reshape(-1, 3)
         count = len(items)
         if self._stamps.size < count:
             self._stamps = np.zeros(2 * count, np.int64)
-        stamps, counts = self._stamps, self._counts
-        counts.fill(0)
+        stamps, counts = self._stamps, self._counts  # counts: zero between calls
         data = b"".join([data for _, data, _ in items])
         joints = _NO_JOINTS if e.joints is None else e.joints.compiled_state()
         reference = _NO_REFERENCE if e.tracking is None else (e.tracking.reference, e.tracking.reference_time)
-        k = 0
+        state = (self._sections, self._layout, self._layout_idx, self._layout_pos, e.values, e.times_held)
+        state += (e._first_input, float(e.velocity_filter_time_constant), MAX_SPEED, *joints)
+        state += (joint_space.MAX_JOINT_SPEED, *reference, stamps, counts)
+        k, dt, counted = 0, None, False
         while True:
-            k = raw_inputs.apply_batch(
-                data,
-                meta,
-                k,
-                self._sections,
-                self._layout,
-                self._layout_idx,
-                self._layout_pos,
-                e.values,
-                e.times_held,
-                e._first_input,
-                float(e.velocity_filter_time_constant),
-                MAX_SPEED,
-                *joints,
-                joint_space.MAX_JOINT_SPEED,
-                *reference,
-                stamps,
-                counts,
-            )
+            if tick is None:
+                k = raw_inputs.apply_batch(data, meta, k, *state)
+                counted = True
+            else:
+                k, dt, counted = compiled_tick.step(data, meta, k, *state, *tick)
             if k == count:
                 break
             role, message, receive_ns = items[k]
@@ -145,9 +158,10 @@ class NodeTick:
             if stamp is not None and meta[k, 1] != python:
                 self._cache_layout(meta[k, 1], message)
             k += 1
-        if counts.any():
+        if counted and counts.any():
             self._take_counts(counts)
-        return stamps[:count]
+            counts.fill(0)
+        return stamps[:count], dt
 
     @property
     def runs(self) -> bool:
@@ -169,7 +183,6 @@ class NodeTick:
         ticks = len(tick_times)
         outputs, flags = np.empty((ticks, *last.shape)), np.empty((ticks, len(nominal)), np.uint8)
         stamps, counts = np.zeros(len(starts), np.int64), self._counts
-        counts.fill(0)
         tick_times = np.asarray(tick_times, np.int64)
         nominal_dt = 1.0 / self.settings["rate_hz"]
         timeout_ns = -e.stale_before(0)
@@ -196,10 +209,23 @@ class NodeTick:
             first += 1
         if counts.any():
             self._take_counts(counts)
+            counts.fill(0)
         if ticks:
             bank.stepped(outputs[-1])
             self.last = Tick(int(tick_times[-1]), float(dts[-1]), BankOutputs(outputs[-1], flags[-1]), *stale)
         return outputs, flags
+
+    def _warm_up_step(self) -> None:
+        """Compile (or load from numba's cache) compiled_tick.step for this engine: a tick of copies."""
+        e, messages = self.engine, OutputMessages(self.engine.names)
+        P, S, nominal, max_step, excitation, last = e.bank.tick_arguments()
+        n = len(nominal)
+        state = (self._sections.copy(), self._layout.copy(), self._layout_idx, self._layout_pos, e.values.copy())
+        state += (e.times_held.copy(), e._first_input.copy(), 0.01, MAX_SPEED, *_NO_JOINTS, 1.0, *_NO_REFERENCE)
+        state += (self._stamps.copy(), self._counts.copy(), 0, 1e-3, e.clock.copy(), 0, P, S.copy(), nominal)
+        state += (max_step, excitation, last, np.empty((2, n)), np.empty((3, n), bool), np.empty_like(last))
+        state += (np.empty(n, np.uint8), messages.buffer, messages.starts, messages.copies)
+        compiled_tick.step(b"", np.zeros((0, 3), np.int64), 0, *state)
 
     def warm_up_run(self) -> None:
         """Compile (or load from numba's cache) run() for this engine: an empty run."""

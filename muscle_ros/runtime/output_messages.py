@@ -86,6 +86,10 @@ class OutputMessages:
         muscle_node's layout), stamped time_ns."""
         sec, nsec = divmod(time_ns, 1_000_000_000)
         write(self.buffer, self.starts, self.copies, sec, nsec, out)
+        return self.current()
+
+    def current(self) -> list:
+        """[(role, CDR bytes)] of the messages as the buffer holds them (after a write)."""
         view = self._view
         return [(role, bytes(view[a:b])) for role, (a, b) in zip(self.roles, self._bounds)]
 

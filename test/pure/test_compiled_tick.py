@@ -1,6 +1,7 @@
-"""The engine's tick as one compiled call, and runs of ticks with their input messages
-(compiled_tick.py, NodeTick.run): the same outputs, flags, counts and state, bit for bit, as the
-node's path of one on_inputs() call per message and one tick() per tick."""
+"""The engine's tick as one compiled call, the node's tick with its inputs and output messages
+(NodeTick.step), and runs of ticks with their input messages (NodeTick.run): the same outputs,
+messages, flags, counts and state, bit for bit, as on_inputs() for the messages and tick() for
+each tick."""
 
 import numpy as np
 import pytest
@@ -117,3 +118,31 @@ def test_a_run_equals_one_message_and_one_tick_at_a_time(mode):
     assert node.last.drive_stale.all() and node.last.length_stale.all()  # the gap: every input stale
     # the next ticks go on alike, whichever path took the run
     np.testing.assert_array_equal(node.tick(253 * MS)[0][1], one.tick(253 * MS)[0][1])
+
+
+@pytest.mark.parametrize("mode", ["excitation", "activation"])
+def test_the_node_step_equals_on_inputs_then_tick(mode):
+    """NodeTick.step (the node's tick: its pending messages, the tick and its messages in one
+    compiled call) against on_inputs then tick, with publish_details switched on the way."""
+    one_engine, one = engine_and_tick(mode)
+    step_engine, node = engine_and_tick(mode)
+    pending, ticks = [], 0
+    for kind, *rest in events(mode):
+        if kind == "input":
+            pending.append(tuple(rest))
+            continue
+        ticks += 1
+        details = ticks % 10 < 5
+        one.settings["publish_details"] = node.settings["publish_details"] = details
+        stamps_one = list(one.on_inputs(pending))
+        expected = one.tick(rest[0])
+        messages, stamps = node.step(pending, rest[0])
+        assert messages == expected and len(messages) == (6 if details else 2)
+        assert list(stamps) == stamps_one
+        np.testing.assert_array_equal(node.last.outputs.input_flags, one.last.outputs.input_flags)
+        pending = []
+    assert step_engine.counts == one_engine.counts and len(one_engine.counts) >= 5
+    np.testing.assert_array_equal(step_engine.bank.kernel_arrays()[1], one_engine.bank.kernel_arrays()[1])
+    np.testing.assert_array_equal(step_engine.times_held, one_engine.times_held)
+    for field in ("time_ns", "dt", "drive_stale", "length_stale", "length_missing"):
+        np.testing.assert_array_equal(getattr(node.last, field), getattr(one.last, field))

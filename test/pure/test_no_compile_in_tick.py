@@ -32,6 +32,7 @@ DISPATCHERS = (
     raw_inputs.apply_batch,
     compiled_tick.tick,
     compiled_tick.start_first_inputs,
+    compiled_tick.step,
 )
 
 
@@ -88,4 +89,5 @@ def test_the_node_tick_never_compiles():
         node.on_input(mode, items[0][1], 1_500_000)
         for t in (2_000_000, 3_000_000):
             assert len(node.tick(t)) == 6
+        assert len(node.step(items, 4_000_000)[0]) == len(node.step([], 5_000_000)[0]) == 6  # the node's tick
         assert signatures() == before
