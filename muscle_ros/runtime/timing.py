@@ -5,7 +5,10 @@ diagnostics period, with the reading that tells load from fault.
 
 A tick is *slow* when its callback takes longer than the period (*heavy* when its CPU time alone
 does: the node's own work; else it was preempted), *late* when it starts more than half a period
-after the slot it was due at; either is an overrun.
+after the slot it was due at; either is an overrun. A heavy tick always warns; overruns of the
+scheduling alone (late or preempted ticks) warn when they are more than SCHEDULING_TOLERANCE of
+the period's ticks: a general-purpose kernel delays a wake-up now and then even on an idle
+machine (the model-free floor of bench/bench_node.py has as many late ticks as the node).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 CAPACITY = 16384  # ticks kept per period (the newest ones): 1.6 s at 10 kHz
+SCHEDULING_TOLERANCE = 0.01  # late or preempted ticks (none heavy) up to this fraction of a period's: no warning
 
 
 class TimingStats:
@@ -86,6 +90,11 @@ def diagnose(summary: dict, sim_time: bool = False) -> tuple[bool, str]:
     s = summary
     if not s["overruns"]:
         return False, "on time"
+    if not s["heavy_ticks"] and s["overruns"] <= SCHEDULING_TOLERANCE * s["ticks"]:
+        return False, (
+            f"on time but for {s['overruns']} of {s['ticks']} ticks late or preempted (within the "
+            f"{100 * SCHEDULING_TOLERANCE:g} % of the machine's scheduling tolerated)"
+        )
     period, compute = s["period_us"], s["compute_p99_us"]
     heavy, preempted, parts = s["heavy_ticks"], s["slow_ticks"] - s["heavy_ticks"], []
     if heavy:

@@ -49,6 +49,22 @@ def test_slow_node_is_told_apart_from_a_busy_machine():
     assert "/clock" not in diagnose(slow, sim_time=True)[1]
 
 
+def test_a_few_late_ticks_are_the_machine_s_scheduling_and_do_not_warn():
+    """Up to 1 % of a period's ticks late or preempted, none heavy: OK, the count in the message;
+    one more, or a single heavy tick among them, warns."""
+    few = run(TimingStats(), 1000, lambda k: 3e-3 if k % 100 == 0 else 50e-6, lambda k: 0.2e-3, lambda k: 0.2e-3)
+    warn, message = diagnose(few)
+    assert not warn and few["late_ticks"] == few["overruns"] == 10
+    assert (
+        message
+        == "on time but for 10 of 1000 ticks late or preempted (within the 1 % of the machine's scheduling tolerated)"
+    )
+    late = lambda k: 3e-3 if k % 100 == 0 or k == 1 else 50e-6  # noqa: E731
+    assert diagnose(run(TimingStats(), 1000, late, lambda k: 0.2e-3, lambda k: 0.2e-3))[0]  # 11 of 1000
+    heavy = run(TimingStats(), 1000, lambda k: 50e-6, lambda k: 1.5e-3 if k == 7 else 0.2e-3, lambda k: 1.4e-3)
+    assert heavy["overruns"] == 1 and diagnose(heavy)[0]
+
+
 def test_periods_are_apart_and_the_ring_keeps_the_newest():
     stats = TimingStats(capacity=100)
     run(stats, 10, lambda k: 5e-3, lambda k: 2e-3, lambda k: 2e-3)
