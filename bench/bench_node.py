@@ -15,7 +15,8 @@ L^M = L^MT (its L_s is 0).
 
 Each repeat runs, alternating: per N the node then its floor; then the node at the first N with
 recording on (every topic, zstd; its CPU is compared with the node without recording of the same
-repeat, and the largest gap between two tendon_force messages received here is reported); then
+repeat, and the largest gap between two tendon_force messages received here is reported, with
+the periods in which the node's timing status was WARN, beside the same node without); then
 the flood: both inputs published at --flood-rate for --flood-seconds (ticks per second, counted
 from the muscle_state messages received). The tables give the median over the repeats, with the
 load average before and after.
@@ -102,7 +103,7 @@ def run(
     input_rate: float | None = None,
 ) -> dict:
     import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
 
@@ -203,6 +204,7 @@ def run(
         for kv in s.values
         if kv.key == "overruns_total"
     ]
+    timing = [s for msg in diag for s in msg.status if s.name == "muscle_node: timing"]
     cpu = (cpu1.user + cpu1.system - cpu0.user - cpu0.system) / (wall1 - wall0) * 100
     lat = np.array(latencies)
     return {
@@ -221,6 +223,8 @@ def run(
         "late_ticks": int(np.count_nonzero(intervals > 1.5e3 / rate)),
         "tendon_force_gap_max_ms": float(np.diff(force_times).max() * 1e-6) if force_times.size > 1 else None,
         "overruns_total": overruns[-1] if overruns else None,
+        "timing_periods": len(timing) if not floor else None,
+        "timing_warn_periods": sum(s.level == DiagnosticStatus.WARN for s in timing) if not floor else None,
         "node_cpu_percent": cpu,
         "latency_p50_ms": float(np.percentile(lat, 50)) if lat.size else None,
         "latency_p99_ms": float(np.percentile(lat, 99)) if lat.size else None,
@@ -266,6 +270,11 @@ def _median(rows, key):
     return float(np.median(values)) if values else None
 
 
+def _warns(rows) -> str:
+    """'W of P': the timing status's WARN periods and all its periods, summed over the runs."""
+    return f"{sum(r['timing_warn_periods'] for r in rows)} of {sum(r['timing_periods'] for r in rows)}"
+
+
 def summary(rows, records, floods, duration) -> str:
     """The median tables: node vs floor per N, recording on, the flood."""
     out = [
@@ -301,6 +310,7 @@ def summary(rows, records, floods, duration) -> str:
             f"{_median(plain, 'tendon_force_gap_max_ms'):.2f} |",
             f"| ticks > 1.5 periods apart | {_median(records, 'late_ticks'):.0f} | "
             f"{_median(plain, 'late_ticks'):.0f} |",
+            f"| timing status WARN, periods of the run (all runs) | {_warns(records)} | {_warns(plain)} |",
         ]
     if floods:
         out += [
