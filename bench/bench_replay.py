@@ -8,6 +8,8 @@ excitation and musculotendon_state (lengths with velocities) of N random model-3
 (bench_core.random_muscles, Anderson 2007 curves) at 1 kHz each, and the ROS params file, and the
 same for 1 s. Then, in-process:
 
+0. a replay of the 1 s bag, not timed: numba's cache filled (after a change to the sources, the
+   first process compiles);
 1. plain: `muscle_replay BAG --params-file PARAMS --output OUT` (fixed-rate ticks at 1 kHz, zstd
    output with the inputs and the six output topics) of the 1 s bag and of the long one; the
    difference is the replay without its start-up (imports done, compilation, opening files), and
@@ -217,6 +219,7 @@ def main(argv=None) -> int:
             span = (r.time_span[1] - r.time_span[0]) * 1e-9
             in_messages = r.message_count
         input_mb = sum(f.stat().st_size for f in bag.iterdir()) / 1e6
+        run_replay(work / "input_1s", "--params-file", params, "--output", work / "warm_up")  # numba's cache filled
         plain = replay_pair(work, "plain", lambda b, o: (b, "--params-file", params, "--output", o))
         # the output is a muscle_node recording: replay it with --verify (compare, write nothing)
         verify = replay_pair(

@@ -93,205 +93,58 @@ def tick(
     return dt
 
 
+# `inputs`: the tuple of raw_inputs.apply_message's (and apply_batch's) arguments after the
+# message (sections ... counts_out), whose values, times_held and first_input tick() takes too;
+# `model`: tick()'s (P, S, nominal, max_step, excitation).
+VALUES, TIMES_HELD, FIRST_INPUT = 4, 5, 6  # their places in `inputs`
+
+
 @jit
 def run(
-    buf,
-    starts,
-    ends,
-    roles,
-    receive,
-    events,
-    first,
-    tick_times,
-    sections,
-    layout,
-    layout_idx,
-    layout_pos,
-    values,
-    times_held,
-    first_input,
-    filter_time_constant,
-    max_speed,
-    joint_rows,
-    joint_held,
-    joint_times,
-    joint_clamped,
-    joint_time_constant,
-    max_joint_speed,
-    reference,
-    reference_time,
-    stamps_out,
-    counts_out,
-    nominal_dt,
-    clock,
-    timeout_ns,
-    P,
-    S,
-    nominal,
-    max_step,
-    excitation,
-    last,
-    used,
-    stale,
-    out,
-    flags,
-    dts,
-):
+    buf, starts, ends, roles, receive, events, first, tick_times, inputs, nominal_dt, clock, timeout_ns, model,
+    last, used, stale, out, flags, dts,
+):  # fmt: skip
     """Events first.. in order: events[e] >= 0 applies input message k = events[e] (bytes
-    buf[starts[k]:ends[k]], role code roles[k], received at receive[k] [ns]; apply_message, whose
-    arguments these are), events[e] < 0 is tick j = ~events[e] at tick_times[j] [ns] (tick(),
-    into out[j], flags[j] and its dt [s] into dts[j], the step after the last's outputs `last`;
-    used and stale: tick()'s, the last tick's when done). Returns the index of the first event the
-    Python path must handle (len(events) when none)."""
+    buf[starts[k]:ends[k]], role code roles[k], received at receive[k] [ns]; apply_message with
+    `inputs`), events[e] < 0 is tick j = ~events[e] at tick_times[j] [ns] (tick(), into out[j],
+    flags[j] and its dt [s] into dts[j], the step after the last's outputs `last`; used and stale:
+    tick()'s, the last tick's when done). Returns the index of the first event the Python path
+    must handle (len(events) when none)."""
     for e in range(first, events.size):
         k = events[e]
         if k >= 0:
-            if not apply_message(
-                buf,
-                starts[k],
-                ends[k],
-                roles[k],
-                receive[k],
-                k,
-                sections,
-                layout,
-                layout_idx,
-                layout_pos,
-                values,
-                times_held,
-                first_input,
-                filter_time_constant,
-                max_speed,
-                joint_rows,
-                joint_held,
-                joint_times,
-                joint_clamped,
-                joint_time_constant,
-                max_joint_speed,
-                reference,
-                reference_time,
-                stamps_out,
-                counts_out,
-            ):
+            if not apply_message(buf, starts[k], ends[k], roles[k], receive[k], k, *inputs):
                 return e
             continue
         j = ~k
+        previous = last if j == 0 else out[j - 1]
         dts[j] = tick(
-            tick_times[j],
-            nominal_dt,
-            clock,
-            timeout_ns,
-            values,
-            times_held,
-            first_input,
-            P,
-            S,
-            nominal,
-            max_step,
-            excitation,
-            used,
-            stale,
-            out[j],
-            flags[j],
-            last if j == 0 else out[j - 1],
-        )
+            tick_times[j], nominal_dt, clock, timeout_ns, inputs[VALUES], inputs[TIMES_HELD], inputs[FIRST_INPUT],
+            *model, used, stale, out[j], flags[j], previous,
+        )  # fmt: skip
     return events.size
 
 
 @jit
 def step(
-    data,
-    meta,
-    first,
-    sections,
-    layout,
-    layout_idx,
-    layout_pos,
-    values,
-    times_held,
-    first_input,
-    filter_time_constant,
-    max_speed,
-    joint_rows,
-    joint_held,
-    joint_times,
-    joint_clamped,
-    joint_time_constant,
-    max_joint_speed,
-    reference,
-    reference_time,
-    stamps_out,
-    counts_out,
-    now,
-    nominal_dt,
-    clock,
-    timeout_ns,
-    P,
-    S,
-    nominal,
-    max_step,
-    excitation,
-    last,
-    used,
-    stale,
-    out,
-    flags,
-    buffer,
-    starts,
-    copies,
-):
-    """The node's tick in one call: the messages first.. (raw_inputs.apply_batch, whose arguments
-    these are), then, when every one was applied, the tick at `now` [ns] (tick(), whose arguments
-    these are) and its output messages (output_messages.write into `buffer`). Returns (the index
-    of the first message the Python path must handle, before any tick, or len(meta); the tick's
-    dt [s] (0 before it); whether counts_out holds a count)."""
-    k = apply_batch(
-        data,
-        meta,
-        first,
-        sections,
-        layout,
-        layout_idx,
-        layout_pos,
-        values,
-        times_held,
-        first_input,
-        filter_time_constant,
-        max_speed,
-        joint_rows,
-        joint_held,
-        joint_times,
-        joint_clamped,
-        joint_time_constant,
-        max_joint_speed,
-        reference,
-        reference_time,
-        stamps_out,
-        counts_out,
-    )
+    data, meta, first, inputs, now, nominal_dt, clock, timeout_ns, model, last, used, stale, out, flags, buffer,
+    starts, copies,
+):  # fmt: skip
+    """The node's tick in one call: the messages first.. (raw_inputs.apply_batch with `inputs`),
+    then, when every one was applied, the tick at `now` [ns] (tick()) and its output messages
+    (output_messages.write into `buffer`). Returns (the index of the first message the Python
+    path must handle, before any tick, or len(meta); the tick's dt [s] (0 before it); whether
+    the counts, inputs' last, hold a count)."""
+    k = apply_batch(data, meta, first, *inputs)
+    counts = inputs[-1]
     if k < meta.shape[0]:
-        return k, 0.0, counts_out.any()
+        return k, 0.0, counts.any()
     dt = tick(
-        now,
-        nominal_dt,
-        clock,
-        timeout_ns,
-        values,
-        times_held,
-        first_input,
-        P,
-        S,
-        nominal,
-        max_step,
-        excitation,
-        used,
-        stale,
-        out,
-        flags,
-        last,
-    )
+        now, nominal_dt, clock, timeout_ns, inputs[VALUES], inputs[TIMES_HELD], inputs[FIRST_INPUT], *model,
+        used, stale, out, flags, last,
+    )  # fmt: skip
     write(buffer, starts, copies, now // 1_000_000_000, now % 1_000_000_000, out)
-    return k, dt, counts_out.any()
+    return k, dt, counts.any()
 
 
 def warm_up(bank) -> None:

@@ -115,13 +115,13 @@ class NodeTick:
             return self.tick(now_ns), stamps
         bank = self.engine.bank
         messages = self._messages()
-        P, S, nominal, max_step, excitation, last = bank.tick_arguments()
-        n = len(nominal)
+        *model, last = bank.tick_arguments()
+        n = len(last[0])
         out, flags = np.empty_like(last), np.empty(n, np.uint8)
         used, stale = np.empty((2, n)), np.empty((3, n), bool)
         timeout_ns = -self.engine.stale_before(0)
-        tick = (now_ns, 1.0 / self.settings["rate_hz"], self.engine.clock, timeout_ns, P, S, nominal, max_step)
-        tick += (excitation, last, used, stale, out, flags, messages.buffer, messages.starts, messages.copies)
+        tick = (now_ns, 1.0 / self.settings["rate_hz"], self.engine.clock, timeout_ns, tuple(model), last, used)
+        tick += (stale, out, flags, messages.buffer, messages.starts, messages.copies)
         stamps, dt = self._take(items, tick)
         bank.stepped(out)
         self.last = Tick(now_ns, dt, BankOutputs(out, flags), *stale)
@@ -130,7 +130,6 @@ class NodeTick:
     def _take(self, items, tick=None) -> tuple:
         """Apply items (on_inputs), and with `tick` (compiled_tick.step's arguments from `now`)
         tick after them in the same compiled call: (the stamps, the tick's dt [s] or None)."""
-        e = self.engine
         codes, python = self._codes, raw_inputs.PYTHON
         meta = np.array([(len(data), codes.get(role, python), t) for role, data, t in items], np.int64).reshape(-1, 3)
         count = len(items)
@@ -138,18 +137,14 @@ class NodeTick:
             self._stamps = np.zeros(2 * count, np.int64)
         stamps, counts = self._stamps, self._counts  # counts: zero between calls
         data = b"".join([data for _, data, _ in items])
-        joints = _NO_JOINTS if e.joints is None else e.joints.compiled_state()
-        reference = _NO_REFERENCE if e.tracking is None else (e.tracking.reference, e.tracking.reference_time)
-        state = (self._sections, self._layout, self._layout_idx, self._layout_pos, e.values, e.times_held)
-        state += (e._first_input, float(e.velocity_filter_time_constant), MAX_SPEED, *joints)
-        state += (joint_space.MAX_JOINT_SPEED, *reference, stamps, counts)
+        state = self._inputs(stamps)
         k, dt, counted = 0, None, False
         while True:
             if tick is None:
                 k = raw_inputs.apply_batch(data, meta, k, *state)
                 counted = True
             else:
-                k, dt, counted = compiled_tick.step(data, meta, k, *state, *tick)
+                k, dt, counted = compiled_tick.step(data, meta, k, state, *tick)
             if k == count:
                 break
             role, message, receive_ns = items[k]
@@ -162,6 +157,15 @@ class NodeTick:
             self._take_counts(counts)
             counts.fill(0)
         return stamps[:count], dt
+
+    def _inputs(self, stamps) -> tuple:
+        """raw_inputs.apply_batch's arguments after the messages (compiled_tick's `inputs`)."""
+        e = self.engine
+        joints = _NO_JOINTS if e.joints is None else e.joints.compiled_state()
+        reference = _NO_REFERENCE if e.tracking is None else (e.tracking.reference, e.tracking.reference_time)
+        state = (self._sections, self._layout, self._layout_idx, self._layout_pos, e.values, e.times_held)
+        state += (e._first_input, float(e.velocity_filter_time_constant), MAX_SPEED, *joints)
+        return state + (joint_space.MAX_JOINT_SPEED, *reference, stamps, self._counts)
 
     @property
     def runs(self) -> bool:
@@ -179,22 +183,18 @@ class NodeTick:
         e, bank = self.engine, self.engine.bank
         codes = np.array([self._codes.get(role, raw_inputs.PYTHON) for role in topic_roles], np.int64)
         roles = codes[topic] if len(topic) else np.zeros(0, np.int64)
-        P, S, nominal, max_step, excitation, last = bank.tick_arguments()
-        ticks = len(tick_times)
-        outputs, flags = np.empty((ticks, *last.shape)), np.empty((ticks, len(nominal)), np.uint8)
-        stamps, counts = np.zeros(len(starts), np.int64), self._counts
+        *model, last = bank.tick_arguments()
+        ticks, n = len(tick_times), len(last[0])
+        outputs, flags = np.empty((ticks, *last.shape)), np.empty((ticks, n), np.uint8)
+        counts = self._counts
+        inputs = self._inputs(np.zeros(len(starts), np.int64))
         tick_times = np.asarray(tick_times, np.int64)
-        nominal_dt = 1.0 / self.settings["rate_hz"]
-        timeout_ns = -e.stale_before(0)
-        held = (e.values, e.times_held, e._first_input, float(e.velocity_filter_time_constant), MAX_SPEED)
-        used, stale, dts = np.empty((2, len(nominal))), np.empty((3, len(nominal)), bool), np.empty(ticks)
+        ticking = (1.0 / self.settings["rate_hz"], e.clock, -e.stale_before(0), tuple(model), last)
+        used, stale, dts = np.empty((2, n)), np.empty((3, n), bool), np.empty(ticks)
         first = 0
         while True:
             first = compiled_tick.run(
-                buffer, starts, ends, roles, receive, events, first, tick_times,
-                self._sections, self._layout, self._layout_idx, self._layout_pos, *held,
-                *_NO_JOINTS, joint_space.MAX_JOINT_SPEED, *_NO_REFERENCE, stamps, counts,
-                nominal_dt, e.clock, timeout_ns, P, S, nominal, max_step, excitation, last,
+                buffer, starts, ends, roles, receive, events, first, tick_times, inputs, *ticking,
                 used, stale, outputs, flags, dts,
             )  # fmt: skip
             if first == len(events):
@@ -220,12 +220,13 @@ class NodeTick:
         e, messages = self.engine, OutputMessages(self.engine.names)
         P, S, nominal, max_step, excitation, last = e.bank.tick_arguments()
         n = len(nominal)
-        state = (self._sections.copy(), self._layout.copy(), self._layout_idx, self._layout_pos, e.values.copy())
-        state += (e.times_held.copy(), e._first_input.copy(), 0.01, MAX_SPEED, *_NO_JOINTS, 1.0, *_NO_REFERENCE)
-        state += (self._stamps.copy(), self._counts.copy(), 0, 1e-3, e.clock.copy(), 0, P, S.copy(), nominal)
-        state += (max_step, excitation, last, np.empty((2, n)), np.empty((3, n), bool), np.empty_like(last))
-        state += (np.empty(n, np.uint8), messages.buffer, messages.starts, messages.copies)
-        compiled_tick.step(b"", np.zeros((0, 3), np.int64), 0, *state)
+        inputs = (self._sections.copy(), self._layout.copy(), self._layout_idx, self._layout_pos, e.values.copy())
+        inputs += (e.times_held.copy(), e._first_input.copy(), 0.01, MAX_SPEED, *_NO_JOINTS, 1.0, *_NO_REFERENCE)
+        inputs += (self._stamps.copy(), self._counts.copy())
+        model = (P, S.copy(), nominal, max_step, excitation)
+        state = (0, 1e-3, e.clock.copy(), 0, model, last, np.empty((2, n)), np.empty((3, n), bool))
+        state += (np.empty_like(last), np.empty(n, np.uint8), messages.buffer, messages.starts, messages.copies)
+        compiled_tick.step(b"", np.zeros((0, 3), np.int64), 0, inputs, *state)
 
     def warm_up_run(self) -> None:
         """Compile (or load from numba's cache) run() for this engine: an empty run."""

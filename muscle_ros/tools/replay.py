@@ -269,6 +269,8 @@ class Replayer:
             raise ReplayError(f"invalid parameters: {e}") from e
         self.settings = dict(params.settings)
         self.node_tick = NodeTick(self.engine, self.settings)
+        if self.node_tick.runs:
+            self.node_tick.warm_up_run()
         self.topics = topics
         self.writer = writer
         self.ticks = 0
