@@ -105,7 +105,7 @@ class NodeTick:
         """on_input of each (role, data, receive_ns) in order, in as few compiled calls as the
         messages' name sections allow; their header stamps [ns] (0: none, -1: undecodable) in an
         array that the next call overwrites."""
-        return self._take(items)[0] if items else []
+        return self._take(items)[0] if items else self._stamps[:0]
 
     def step(self, items, now_ns: int) -> tuple:
         """on_inputs(items), then tick(now_ns): (the tick's messages, the items' header stamps);
