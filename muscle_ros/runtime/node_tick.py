@@ -147,16 +147,20 @@ class NodeTick:
                 k, dt, counted = compiled_tick.step(data, meta, k, state, *tick)
             if k == count:
                 break
-            role, message, receive_ns = items[k]
-            stamp = self._python_input(role, message, receive_ns)
+            stamp = self._python_path(*items[k], meta[k, 1])
             stamps[k] = -1 if stamp is None else stamp
-            if stamp is not None and meta[k, 1] != python:
-                self._cache_layout(meta[k, 1], message)
             k += 1
         if counted and counts.any():
             self._take_counts(counts)
-            counts.fill(0)
         return stamps[:count], dt
+
+    def _python_path(self, role: str, data: bytes, receive_ns: int, code: int) -> int | None:
+        """A message the compiled path left (role code `code`): _python_input, then, decodable, its
+        name section's layout cached for the next messages of its topic."""
+        stamp = self._python_input(role, data, receive_ns)
+        if stamp is not None and code != raw_inputs.PYTHON:
+            self._cache_layout(code, data)
+        return stamp
 
     def _inputs(self, stamps) -> tuple:
         """raw_inputs.apply_batch's arguments after the messages (compiled_tick's `inputs`)."""
@@ -200,16 +204,10 @@ class NodeTick:
             if first == len(events):
                 break
             k = events[first]  # a message for the Python path (which changes no model state)
-            data = bytes(buffer[starts[k] : ends[k]])
-            if (
-                self._python_input(topic_roles[topic[k]], data, int(receive[k])) is not None
-                and roles[k] != raw_inputs.PYTHON
-            ):
-                self._cache_layout(roles[k], data)
+            self._python_path(topic_roles[topic[k]], bytes(buffer[starts[k] : ends[k]]), int(receive[k]), roles[k])
             first += 1
         if counts.any():
             self._take_counts(counts)
-            counts.fill(0)
         if ticks:
             bank.stepped(outputs[-1])
             self.last = Tick(int(tick_times[-1]), float(dts[-1]), BankOutputs(outputs[-1], flags[-1]), *stale)
@@ -220,9 +218,9 @@ class NodeTick:
         e, messages = self.engine, OutputMessages(self.engine.names)
         P, S, nominal, max_step, excitation, last = e.bank.tick_arguments()
         n = len(nominal)
-        inputs = (self._sections.copy(), self._layout.copy(), self._layout_idx, self._layout_pos, e.values.copy())
-        inputs += (e.times_held.copy(), e._first_input.copy(), 0.01, MAX_SPEED, *_NO_JOINTS, 1.0, *_NO_REFERENCE)
-        inputs += (self._stamps.copy(), self._counts.copy())
+        inputs = list(self._inputs(self._stamps))  # without messages the tick writes first_input alone
+        inputs[compiled_tick.FIRST_INPUT] = e._first_input.copy()
+        inputs = tuple(inputs)
         model = (P, S.copy(), nominal, max_step, excitation)
         state = (0, 1e-3, e.clock.copy(), 0, model, last, np.empty((2, n)), np.empty((3, n), bool))
         state += (np.empty_like(last), np.empty(n, np.uint8), messages.buffer, messages.starts, messages.copies)
@@ -234,7 +232,8 @@ class NodeTick:
         self.run(np.frombuffer(b"", np.uint8), none, none, none, [], none, none, none)
 
     def _take_counts(self, counts) -> None:
-        """The compiled path's counts (role x column) into the engine's counts by key."""
+        """The compiled path's counts (role x column) into the engine's counts by key; `counts`
+        zeroed for the next call."""
         e = self.engine
         for role, keys in COUNT_KEYS.items():
             row = counts[role]
@@ -247,6 +246,7 @@ class NodeTick:
                     e.joints.ignored += int(row[column])
                 else:
                     e.counts[key] += int(row[column])
+        counts.fill(0)
 
     def _cache_layout(self, code: int, data: bytes) -> None:
         """The name section of a decodable message of topic `code` and its layout, for the next ones."""
