@@ -381,19 +381,10 @@ class Replayer:
 
     def _replay_each(self, batch, topic_roles, events, tick_times) -> list:
         """replay() a message and a tick at a time."""
-        encoded, topics = [], batch.topics
+        encoded = []
         for k in np.asarray(events).tolist():
             if k >= 0:
-                code = int(batch.topic[k])
-                message = BagMessage(
-                    topics[code],
-                    batch.types[code],
-                    int(batch.log_time_ns[k]),
-                    int(batch.publish_time_ns[k]),
-                    batch.data(k),
-                    int(batch.sequence[k]),
-                )
-                self.on_input(topic_roles[code], message)
+                self.on_input(topic_roles[batch.topic[k]], _message(batch, k))
             else:
                 encoded.append(self.tick(int(tick_times[~k])))
         return encoded
@@ -426,17 +417,7 @@ def run_recorded(
                 current = _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, current)
                 progress.update(int(batch.log_time_ns[end - 1]))
             if end < len(batch):
-                code = int(batch.topic[end])
-                replayer.on_control(
-                    BagMessage(
-                        names[code],
-                        batch.types[code],
-                        int(batch.log_time_ns[end]),
-                        int(batch.publish_time_ns[end]),
-                        batch.data(end),
-                        int(batch.sequence[end]),
-                    )
-                )
+                replayer.on_control(_message(batch, end))
             begin = end + 1
 
 
@@ -455,7 +436,8 @@ def _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, curren
     messages = [dict(tick) for tick in encoded]
     if verifier is not None:
         names, codes = batch.topics, batch.topic
-        for p, j, k in zip(positions[~replayed | (part == _FORCE)].tolist(), *_compared(part, ticks, replayed)):
+        compared = (part == _OUTPUT) | (part == _FORCE)
+        for p, j, k in zip(positions[compared].tolist(), ticks[compared].tolist(), part[compared].tolist()):
             code = int(codes[p])
             role = role_of[code]
             if k == _FORCE:
@@ -473,10 +455,7 @@ def _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, curre
         code, log, data = int(batch.topic[p]), int(batch.log_time_ns[p]), batch.data(p)
         role = role_of[code]
         if kind[p] == _INPUT:
-            message = BagMessage(
-                names[code], batch.types[code], log, int(batch.publish_time_ns[p]), data, int(batch.sequence[p])
-            )
-            replayer.on_input(role, message)
+            replayer.on_input(role, _message(batch, p))
             continue
         if kind[p] == _FORCE:
             current = dict(replayer.tick(log))
@@ -487,10 +466,17 @@ def _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, curre
     return current
 
 
-def _compared(part, ticks, replayed) -> tuple:
-    """(tick, kind) lists of the recorded outputs of a segment (tendon_force included)."""
-    compared = ~replayed | (part == _FORCE)
-    return ticks[compared].tolist(), part[compared].tolist()
+def _message(batch, i: int) -> BagMessage:
+    """Message i of a bag batch."""
+    code = int(batch.topic[i])
+    return BagMessage(
+        batch.topics[code],
+        batch.types[code],
+        int(batch.log_time_ns[i]),
+        int(batch.publish_time_ns[i]),
+        batch.data(i),
+        int(batch.sequence[i]),
+    )
 
 
 _CONTROL, _INPUT, _FORCE, _OUTPUT = range(4)
