@@ -288,8 +288,8 @@ class MuscleNodeBehaviour:
 
     def _received(self, taken, stamps, now=None, messages=()) -> None:
         """After applying the `taken` messages (their header stamps `stamps`): a warning if one did
-        not decode; recording, them (publish time: their stamp) and a tick's `messages` at `now`,
-        in one hand-off."""
+        not decode; when recording, them (publish time: their stamp) and a tick's `messages` (log
+        time `now`) to the recorder in one hand-off."""
         undecodable = self.engine.counts[UNDECODABLE]
         if undecodable != self._undecodable:
             self._undecodable = undecodable
