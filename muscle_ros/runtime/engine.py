@@ -212,26 +212,11 @@ class Engine:
         n = len(self.drive)
         used, stale = np.empty((2, n)), np.empty((3, n), bool)
         if self.tracking is None:
-            P, S, nominal, max_step, excitation, last = self.bank.tick_arguments()
+            *model, last = self.bank.tick_arguments()
             out, flags = np.empty_like(last), np.empty(n, np.uint8)
-            timeout_ns = now_ns - limit
             held = (self.values, self.times_held, self._first_input)
             dt = compiled_tick.tick(
-                now_ns,
-                nominal_dt,
-                self.clock,
-                timeout_ns,
-                *held,
-                P,
-                S,
-                nominal,
-                max_step,
-                excitation,
-                used,
-                stale,
-                out,
-                flags,
-                last,
+                now_ns, nominal_dt, self.clock, now_ns - limit, *held, *model, used, stale, out, flags, last
             )
             self.bank.stepped(out)
             torque = None if self.joints is None else self.joints.torque(out[FORCE])
