@@ -36,7 +36,6 @@ import sys
 import time
 import warnings
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -196,10 +195,9 @@ class Verifier:
             self.worst = what
         self.max_error = max(self.max_error, err)
 
-    def compare(self, topic: str, t: int, recorded: bytes, replayed, arrays) -> None:
+    def compare(self, topic: str, t: int, recorded: bytes, replayed) -> None:
         """One recorded output message (its topic, log time [ns] and CDR bytes) against the replayed
-        one of its tick: its CDR bytes, or None when the replay published nothing there; arrays()
-        gives its (position, velocity, effort)."""
+        one of its tick: its CDR bytes, or None when the replay published nothing there."""
         if replayed is not None and replayed == recorded:
             # the replayed message, encoded as the node encodes it, is the recorded one byte for byte:
             # every value equal (decoding and comparing each field costs several times more)
@@ -208,13 +206,12 @@ class Verifier:
         where = f"topic {topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
         if replayed is None:
             return self._fail(np.inf, f"{where}: recorded, but the replay published nothing there")
-        arrays = arrays()
         names = self.names_by_topic.get(topic, self.names)
-        msg = cdr.decode_joint_state(recorded)
+        msg, ours = cdr.decode_joint_state(recorded), cdr.decode_joint_state(replayed)
         if msg.names != names:
             return self._fail(np.inf, f"{where}: names {msg.names} != replayed {names}")
-        for field, recorded, replayed in zip(FIELDS, (msg.position, msg.velocity, msg.effort), arrays):
-            replayed = np.asarray(replayed, float)
+        fields = zip(FIELDS, (msg.position, msg.velocity, msg.effort), (ours.position, ours.velocity, ours.effort))
+        for field, recorded, replayed in fields:
             if recorded.shape != replayed.shape:
                 self._fail(np.inf, f"{where}: {field} has {recorded.size} values, replayed {replayed.size}")
                 continue
@@ -328,10 +325,6 @@ class Replayer:
             self.on_tick(now_ns, self.node_tick.arrays())
         return messages
 
-    def arrays(self, role: str) -> tuple:
-        """(position, velocity, effort) of the last tick's output message of `role`."""
-        return self.node_tick.arrays()[role]
-
     def replay(self, batch, topic_roles: list, events, tick_times) -> list:
         """Input messages of a bag batch and ticks, in order: events[e] >= 0 is the batch's message
         k = events[e] (an input of role topic_roles[batch.topic[k]]), events[e] < 0 the tick
@@ -351,7 +344,6 @@ class Replayer:
             events,
             tick_times,
         )
-        self._run = (outputs, flags)
         tick_times = np.asarray(tick_times, np.int64).tolist()
         encoded = self.node_tick.encode_run(tick_times, outputs)
         self.ticks += len(tick_times)
@@ -373,11 +365,6 @@ class Replayer:
             for now, out, flag in zip(tick_times, outputs, flags):
                 self.on_tick(now, dict(output_arrays(BankOutputs(out, flag), details)))
         return encoded
-
-    def run_arrays(self, j: int, role: str) -> tuple:
-        """(position, velocity, effort) of output `role` at tick j of the last replay() run."""
-        outputs, flags = self._run
-        return dict(output_arrays(BankOutputs(outputs[j], flags[j]), self.settings["publish_details"]))[role]
 
     def _replay_each(self, batch, topic_roles, events, tick_times) -> list:
         """replay() a message and a tick at a time."""
@@ -443,8 +430,7 @@ def _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, curren
             if k == _FORCE:
                 verifier.ticks += 1
             tick = messages[j] if j >= 0 else current
-            arrays = partial(replayer.run_arrays, j, role) if j >= 0 else partial(replayer.arrays, role)
-            verifier.compare(names[code], int(batch.log_time_ns[p]), batch.data(p), tick.get(role), arrays)
+            verifier.compare(names[code], int(batch.log_time_ns[p]), batch.data(p), tick.get(role))
     return messages[-1] if messages else current
 
 
@@ -462,7 +448,7 @@ def _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, curre
             if verifier is None:
                 continue
             verifier.ticks += 1
-        verifier.compare(names[code], log, data, current.get(role), partial(replayer.arrays, role))
+        verifier.compare(names[code], log, data, current.get(role))
     return current
 
 

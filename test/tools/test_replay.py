@@ -147,6 +147,24 @@ def test_a_changed_model_fails_verify_with_the_worst_error(monkeypatch, tmp_path
     assert "into the bag" in worst and "FAILED" in err
 
 
+def test_a_model_change_within_the_tolerance_verifies_with_its_own_error(monkeypatch, tmp_path, capsys):
+    """Outputs that differ from the recorded ones in their last digits are compared value by value
+    with the replayed message of their own tick, also right after a control event (a parameter
+    change or ~/reset ends a compiled run: the messages of the tick before it are compared after)."""
+    from muscle_ros.core import bank, columns, rows
+
+    def stronger(dicts):  # every muscle's F_o higher by 1e-12 of itself
+        r = rows.parameter_rows(dicts)
+        r[:, columns.FO] *= 1.0 + 1e-12
+        return r
+
+    monkeypatch.setattr(bank, "parameter_rows", stronger)
+    status, out, err = run(capsys, GOLDEN / "all_models", "--verify")
+    assert status == 0, err
+    error = float(out.split("max relative error ")[1].split()[0])
+    assert 1e-13 < error < 1e-10, out
+
+
 def test_live_node_recording_verifies_after_sigint(ros, tmp_path, capsys):
     import make_golden_bags
 
