@@ -10,9 +10,14 @@ inside a real-time tick.
 reference counts, which otherwise cost an atomic increment and decrement per view and per call
 (measured: 40 % of the model kernel's time per muscle). A function that would allocate an array
 fails to compile with it ("NRT required but not enabled").
+
+`@jit_inline` is `@jit_noalloc` for a small helper that numba inlines into each compiled caller
+(inline="always"): a call between two compiled functions is a real call (numba compiles and
+optimises each on its own), passing every array as its pointer, shape and strides.
 """
 
 import numba
 
 jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 jit_noalloc = numba.njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
+jit_inline = numba.njit(cache=True, nogil=True, error_model="numpy", _nrt=False, inline="always")

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import math
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 
 
-@jit_noalloc
+@jit_inline
 def time_constant(a, u, tau_act, tau_deact):
     """tau(a, u) [s] of Thelen 2003 (OpenSim 4.6)."""
     scale = 0.5 + 1.5 * a
@@ -24,7 +24,7 @@ def time_constant(a, u, tau_act, tau_deact):
     return tau_deact / scale
 
 
-@jit_noalloc
+@jit_inline
 def exponential_midpoint(a, u, h, tau_act, tau_deact):
     """Decay rate 1/tau [1/s] frozen at the step's midpoint, for a(s) = u + (a - u) exp(-s rate).
 

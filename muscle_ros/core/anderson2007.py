@@ -9,7 +9,7 @@ from __future__ import annotations
 import functools
 import math
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 from .columns import E0, row_of
 from .elementwise import elementwise
 from .params import DEFAULTS_BY_CURVES
@@ -29,7 +29,7 @@ _PE_OFFSET = math.log(PE_SCALE) - PE_RATE * PE_SHIFT
 _FV_LO, _FV_HI = FV_INVERSE_BAND
 
 
-@jit_noalloc
+@jit_inline
 def active_fl(lN, q):
     """Eq 10, with its misprints corrected: F_L = exp(-17.33 |lN - 1|^3) (the models page of the
     manual, docs/models.md)."""
@@ -39,14 +39,14 @@ def active_fl(lN, q):
     return f, d_ad * f * _FL_SLOPE
 
 
-@jit_noalloc
+@jit_inline
 def passive_fl(lN, q):
     """Eq 12 divided by F_o: 3e4 exp(6 (lN - 3.2)); never zero (5.6 % of F_o at L_o)."""
     f = math.exp(lN * PE_RATE + _PE_OFFSET)
     return f, f * PE_RATE
 
 
-@jit_noalloc
+@jit_inline
 def tendon_fl(strain, q):
     """Eqs 30-35 divided by F_o: linear tendon, strain / fmax_tendon_strain; slack (0) below L_s."""
     if strain > 0.0:
@@ -54,13 +54,13 @@ def tendon_fl(strain, q):
     return 0.0, 0.0
 
 
-@jit_noalloc
+@jit_inline
 def fv(vN, a, q):
     """Eq 11 as printed: F_V = 1.8 - 1.8 / (1 + exp(vN)); F_V(0) = 0.9 (not 1)."""
     return FV_MAX - FV_MAX / (1.0 + math.exp(vN))
 
 
-@jit_noalloc
+@jit_inline
 def fv_inverse(ft, a, q):
     """Inverse of Eq 11 (replaces Eq 45): vN = ln(F~ / (1.8 - F~)), linear outside FV_INVERSE_BAND."""
     fc = min(max(ft, _FV_LO), _FV_HI)

@@ -16,41 +16,41 @@ fiber_velocity.
 
 from __future__ import annotations
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 from . import anderson2007 as _seed
 from . import thelen2003 as _thelen
 from .columns import FAMILY, THELEN2003
 
 
-@jit_noalloc
+@jit_inline
 def active_fl(lN, q):
     if q[FAMILY] == THELEN2003:
         return _thelen.active_fl(lN, q)
     return _seed.active_fl(lN, q)
 
 
-@jit_noalloc
+@jit_inline
 def passive_fl(lN, q):
     if q[FAMILY] == THELEN2003:
         return _thelen.passive_fl(lN, q)
     return _seed.passive_fl(lN, q)
 
 
-@jit_noalloc
+@jit_inline
 def tendon_fl(strain, q):
     if q[FAMILY] == THELEN2003:
         return _thelen.tendon_fl(strain, q)
     return _seed.tendon_fl(strain, q)
 
 
-@jit_noalloc
+@jit_inline
 def fv(vN, a, q):
     if q[FAMILY] == THELEN2003:
         return _thelen.fv(vN, a, q)
     return _seed.fv(vN, a, q)
 
 
-@jit_noalloc
+@jit_inline
 def fv_inverse(ft, a, q):
     if q[FAMILY] == THELEN2003:
         return _thelen.fv_inverse(ft, a, q)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline, jit_noalloc
 from . import curves, solver
 from .columns import FO, INV_LO, INV_LS, LS, MIN_FIBER_LENGTH, NEWTON_ACCEPT, NEWTON_TOLERANCE, VMAX_LO, W2
 
@@ -46,7 +46,7 @@ ACCEPT = 1e-8
 LN_MAX = 3.0
 
 
-@jit_noalloc
+@jit_inline
 def _velocity(L, strain0, a, q):
     """Normalised fibre velocity vN = dL^M/dt / (V_max L_o) at fibre length L [m] (Eqs 39-44) and
     -dvN/dL^M [1/m] (positive where the fibre's dynamics are stable), with the tendon force
@@ -81,14 +81,14 @@ def fiber_velocity(L, lmt, a, q):
     return q[VMAX_LO] * vN, -q[VMAX_LO] * dvN_neg, 1.0 / inv_cos, dcos
 
 
-@jit_noalloc
+@jit_inline
 def slack_fiber_length(lmt, q):
     """Fibre length [m] at which the tendon is exactly at its slack length, floored at L_min."""
     along = max(lmt - q[LS], 0.0)
     return max(math.sqrt(along * along + q[W2]), q[MIN_FIBER_LENGTH])
 
 
-@jit_noalloc
+@jit_inline
 def _stage(c, beta, lmt, a, x0, q):
     """Solve x = c + beta * dL^M/dt(x) (one implicit SDIRK stage), written as
     R(x) = x - c - beta V_max L_o vN(x) = 0; returns (x, converged)."""
@@ -106,7 +106,7 @@ def _stage(c, beta, lmt, a, x0, q):
     return x, False
 
 
-@jit_noalloc
+@jit_inline
 def step(L, v_prev, lmt0, lmt1, a_stage, a1, h, lead0, lead1, gap0, gap1, q):
     """Advance fibre length L [m] over h [s]; returns (L, dL^M/dt, converged, lead, gap).
 
@@ -150,12 +150,12 @@ def equilibrium(lmt, vmt, a, q):
 
 @jit_noalloc
 def outputs(L, lmt, q):
-    """Tendon force F^T, fibre force components F^CE and F^PE [N], and pennation cos at L
-    (without derivatives)."""
+    """Tendon force F^T and the fibre force's components F^CE and F^PE [N] at L (without
+    derivatives)."""
     Lc = math.sqrt(L * L - q[W2])  # L^M cos(alpha)
     fse = curves.tendon_fl((lmt * q[INV_LS] - 1.0) - Lc * q[INV_LS], q)[0]
     fpe = curves.passive_fl(min(L * q[INV_LO], LN_MAX), q)[0]
     tendon = q[FO] * fse
     passive = q[FO] * fpe
     cos = Lc / L
-    return tendon, tendon / cos - passive, passive, cos
+    return tendon, tendon / cos - passive, passive

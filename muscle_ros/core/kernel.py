@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
-from ..jit import jit_noalloc
-from . import activation, elastic, rigid
-from .columns import A_MIN, ACTIVATION_ONLY, ELASTIC, KIND, MAX_LENGTH, MIN_FIBER_LENGTH, TAU_ACT, TAU_DEACT
+from ..jit import jit_inline, jit_noalloc
+from . import activation, elastic, pennation, rigid
+from .columns import A_MIN, ACTIVATION_ONLY, ELASTIC, KIND, MAX_LENGTH, MIN_FIBER_LENGTH, TAU_ACT, TAU_DEACT, W
 
 # State columns: activation a, fibre length L^M [m] and velocity [m/s] (elastic tendon), the
 # elastic step's predictor history (elastic.step's lead and gap, last and the one before), and the
@@ -59,7 +59,7 @@ MAX_ACTIVATION_STEP = 0.02
 MAX_ACTIVATION_SUBSTEPS = 16
 
 
-@jit_noalloc
+@jit_inline
 def _geometry(q, s, lmt, vmt):
     """L^MT and dL^MT/dt with bad values held at the state's last valid ones, and their flags."""
     flag = 0
@@ -72,7 +72,7 @@ def _geometry(q, s, lmt, vmt):
     return lmt, vmt, flag
 
 
-@jit_noalloc
+@jit_inline
 def _drive(s, drive):
     """The drive with a non-finite value held and one outside [0, 1] clamped, and its flags."""
     flag = 0
@@ -83,7 +83,7 @@ def _drive(s, drive):
     return drive, flag
 
 
-@jit_noalloc
+@jit_inline
 def _substeps(q, a, target, dt, base, excitation):
     """dt / max_step substeps (`base`), more where the activation would move by more than
     MAX_ACTIVATION_STEP in one (at most MAX_ACTIVATION_SUBSTEPS for that reason)."""
@@ -100,7 +100,7 @@ def _substeps(q, a, target, dt, base, excitation):
     return max(int(min(math.ceil(change / MAX_ACTIVATION_STEP - 1e-9), MAX_ACTIVATION_SUBSTEPS)), base)
 
 
-@jit_noalloc
+@jit_inline
 def _activation_path(q, a, a_start, target, h, k, n, excitation):
     """Activation at t + gamma h and t + h of substep k of n (a: the value at t, a_start: at the
     call's start); `target` is the drive clamped to [min_activation, 1]."""
@@ -113,55 +113,68 @@ def _activation_path(q, a, a_start, target, h, k, n, excitation):
     return target + gap * math.exp(-elastic.GAMMA * h * rate), target + gap * math.exp(-h * rate)
 
 
-@jit_noalloc
-def _advance(q, s, lmt0, lmt, target, dt, n, excitation):
-    """n equal substeps over dt from L^MT lmt0 to lmt (linear); returns the SOLVER_FAILED flag."""
+@jit_inline
+def _substep(q, s, lmt_a, lmt_b, a_stage, a_end, h):
+    """One substep of h [s]: L^MT lmt_a to lmt_b, activation a_stage at t + gamma h and a_end at
+    t + h; returns the SOLVER_FAILED flag."""
     flag = 0
-    h = dt / n
-    a_start = s[A]
-    for k in range(1, n + 1):
-        lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
-        lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
-        a_stage, a_end = _activation_path(q, s[A], a_start, target, h, k, n, excitation)
-        if q[KIND] == ELASTIC:
-            Ln, v, ok, lead, gap = elastic.step(
-                s[L], s[V], lmt_a, lmt_b, a_stage, a_end, h, s[LEAD0], s[LEAD1], s[GAP0], s[GAP1], q
-            )
-            s[LEAD1], s[GAP1] = s[LEAD0], s[GAP0]
-            if ok and math.isfinite(Ln):
-                s[L], s[V] = Ln, v
-                s[LEAD0] = lead if math.isfinite(lead) else 0.0
-                s[GAP0] = gap if math.isfinite(gap) else 0.0
-            else:
-                flag = SOLVER_FAILED
-                s[LEAD0], s[GAP0] = 0.0, 0.0
-        s[A] = a_end
+    if q[KIND] == ELASTIC:
+        Ln, v, ok, lead, gap = elastic.step(
+            s[L], s[V], lmt_a, lmt_b, a_stage, a_end, h, s[LEAD0], s[LEAD1], s[GAP0], s[GAP1], q
+        )
+        s[LEAD1], s[GAP1] = s[LEAD0], s[GAP0]
+        if ok and math.isfinite(Ln):
+            s[L], s[V] = Ln, v
+            s[LEAD0] = lead if math.isfinite(lead) else 0.0
+            s[GAP0] = gap if math.isfinite(gap) else 0.0
+        else:
+            flag = SOLVER_FAILED
+            s[LEAD0], s[GAP0] = 0.0, 0.0
+    s[A] = a_end
     return flag
 
 
-@jit_noalloc
-def _evaluate(q, s, lmt, vmt, out, i):
-    """The outputs of muscle i at its state and these inputs, into out[:, i]."""
+@jit_inline
+def _advance(q, s, lmt0, lmt, target, dt, n, excitation):
+    """n equal substeps over dt from L^MT lmt0 to lmt (linear); returns the SOLVER_FAILED flag."""
+    flag = 0
+    a_start = s[A]
+    h = dt / n
+    for k in range(1, n + 1):
+        if n == 1:  # the usual case: the arithmetic below at k = n = 1, folded by the compiler
+            lmt_a, lmt_b = lmt0, lmt
+            a_stage, a_end = _activation_path(q, a_start, a_start, target, dt, 1, 1, excitation)
+        else:
+            lmt_a = lmt0 + (k - 1) / n * (lmt - lmt0)
+            lmt_b = lmt if k == n else lmt0 + k / n * (lmt - lmt0)
+            a_stage, a_end = _activation_path(q, s[A], a_start, target, h, k, n, excitation)
+        flag |= _substep(q, s, lmt_a, lmt_b, a_stage, a_end, h)
+    return flag
+
+
+@jit_inline
+def _outputs(q, s, lmt, vmt):
+    """The OUTPUTS of a muscle at its state and these inputs, in that order."""
     a = s[A]
     if q[KIND] == ELASTIC:
-        F, fce, fpe, cos = elastic.outputs(s[L], lmt, q)
+        F, fce, fpe = elastic.outputs(s[L], lmt, q)
         Lm, v = s[L], s[V]
     elif q[KIND] == ACTIVATION_ONLY:
-        F, fce, fpe, Lm, v, cos = rigid.activation_only(a, lmt, vmt, q)
+        F, fce, fpe, Lm, v, _ = rigid.activation_only(a, lmt, vmt, q)
     else:
-        F, fce, fpe, Lm, v, cos = rigid.force_length_velocity(a, lmt, vmt, q)
-    out[FORCE, i], out[FIBER_LENGTH, i], out[FIBER_VELOCITY, i], out[ACTIVATION, i] = F, Lm, v, a
-    out[PENNATION, i], out[ACTIVE, i], out[PASSIVE, i] = math.acos(min(cos, 1.0)), fce, fpe
+        F, fce, fpe, Lm, v, _ = rigid.force_length_velocity(a, lmt, vmt, q)
+    return F, Lm, v, a, pennation.angle(q[W], Lm), fce, fpe
 
 
-@jit_noalloc
-def _hold_bad(out, last, i):
-    """FORCE_HELD when any output of muscle i is not finite or its force negative: then the last
-    outputs are held."""
-    bad = not out[FORCE, i] >= 0.0
-    for f in range(out.shape[0]):
-        bad = bad or not math.isfinite(out[f, i])
-    if not bad:
+@jit_inline
+def _store(out, i, last, outputs):
+    """The OUTPUTS (a tuple) into out[:, i]; where one is not finite or the force is negative,
+    last[:, i] instead, and FORCE_HELD returned."""
+    F, Lm, v, a, alpha, fce, fpe = outputs
+    finite = math.isfinite(F) & math.isfinite(Lm) & math.isfinite(v) & math.isfinite(a)
+    if F >= 0.0 and finite & math.isfinite(alpha) & math.isfinite(fce) & math.isfinite(fpe):
+        out[FORCE, i], out[FIBER_LENGTH, i], out[FIBER_VELOCITY, i], out[ACTIVATION, i] = F, Lm, v, a
+        out[PENNATION, i], out[ACTIVE, i], out[PASSIVE, i] = alpha, fce, fpe
         return 0
     for f in range(out.shape[0]):
         out[f, i] = last[f, i]
@@ -188,8 +201,7 @@ def step(P, S, drive, lmt, vmt, dt, max_step, excitation, out, flags, last):
         n = _substeps(q, s[A], target, dt, base, excitation)
         flag |= drive_flag | _advance(q, s, s[LMT], li, target, dt, n, excitation)
         s[LMT], s[VMT], s[DRIVE] = li, vi, u
-        _evaluate(q, s, li, vi, out, i)
-        flags[i] = flag | _hold_bad(out, last, i)
+        flags[i] = flag | _store(out, i, last, _outputs(q, s, li, vi))
 
 
 @jit_noalloc
@@ -212,8 +224,7 @@ def reset(P, S, lmt, vmt, a, out, last):
         if q[KIND] == ELASTIC:
             s[L] = elastic.equilibrium(li, vi, a[i], q)
             s[V] = elastic.fiber_velocity(s[L], li, a[i], q)[0]
-        _evaluate(q, s, li, vi, out, i)
-        _hold_bad(out, last, i)
+        _store(out, i, last, _outputs(q, s, li, vi))
 
 
 @jit_noalloc

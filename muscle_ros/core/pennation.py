@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 
 TINY_LENGTH = 1e-300  # keeps 0/0 finite for an unpennated, slack rigid musculotendon
 
@@ -24,7 +24,14 @@ def minimum_fiber_length(optimal_fiber_length, w, maximum_pennation_angle):
     return max(w / math.sin(maximum_pennation_angle), 0.01 * optimal_fiber_length)
 
 
-@jit_noalloc
+@jit_inline
+def angle(w, fiber_length):
+    """alpha [rad] of a fibre of length L^M [m] (> 0) at width w [m]: asin(w / L^M) (Eq 3); at small
+    angles better conditioned than the arccosine of cos(alpha), and cheaper to compute."""
+    return math.asin(min(w / fiber_length, 1.0))
+
+
+@jit_inline
 def rigid_tendon(lmt, vmt, tendon_slack_length, w):
     """Fibre length L^M [m], cos(alpha) and fibre velocity [m/s] for an inextensible tendon.
 

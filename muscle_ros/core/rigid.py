@@ -6,13 +6,13 @@ Each function returns (F^T, F^CE, F^PE [N], L^M [m], dL^M/dt [m/s], cos alpha) f
 
 from __future__ import annotations
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 from . import curves, pennation
 from .columns import FO, IGNORES_LENGTH, INV_LO, LS, VMAX_LO, W
 from .elastic import LN_MAX
 
 
-@jit_noalloc
+@jit_inline
 def activation_only(a, lmt, vmt, q):
     """Models 1a and 1b. 1b: F^T = a F_o cos(alpha) (Eq 2, cos alpha from Eq 6), 0 when slack.
     1a (Eq 1: F^T = a F_o) is the muscle with w = 0 and L_s = 0."""
@@ -23,7 +23,7 @@ def activation_only(a, lmt, vmt, q):
     return active * cos, active, 0.0, L, v, cos
 
 
-@jit_noalloc
+@jit_inline
 def force_length_velocity(a, lmt, vmt, q):
     """Models 2a (Eqs 8-14) and 2b (Eqs 15-22): F^T = (F^CE + F^PE) cos(alpha),
     F^CE = a F_o F_L F_V (Eq 9), F^PE = F_o f_PE (Eq 12); a negative fibre force (fast shortening

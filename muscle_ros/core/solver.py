@@ -13,12 +13,12 @@ calls `update` until it reports done (at most MAX_ITERATIONS times). The iterati
 
 from __future__ import annotations
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline
 
 MAX_ITERATIONS = 60
 
 
-@jit_noalloc
+@jit_inline
 def update(x, r, dr, lo, hi, tol, accept):
     """One safeguarded Newton iteration at x with R(x) = r, R'(x) = dr, root bracketed by
     R(lo) < 0 < R(hi): returns (next x, lo, hi, done). Where no sign change exists the iterates

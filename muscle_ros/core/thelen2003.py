@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..jit import jit_noalloc
+from ..jit import jit_inline, jit_noalloc
 from .columns import (
     FV_BAND_TOP,
     FV_INV_AF,
@@ -95,7 +95,7 @@ def non_finite_constants(p) -> list:
     return [(k, DERIVED_FROM[k]) for k, v in values.items() if not np.isfinite(v)]
 
 
-@jit_noalloc
+@jit_inline
 def active_fl(lN, q):
     """Thelen 2003's Gaussian active curve, OpenSim calcfal: fal = exp(-(lN - 1)^2 / KshapeActive)."""
     d = lN - 1.0
@@ -104,14 +104,14 @@ def active_fl(lN, q):
     return f, (-2.0 * g) * d * f
 
 
-@jit_noalloc
+@jit_inline
 def passive_fl(lN, q):
     """Thelen 2003's passive curve, OpenSim calcfpe: (exp(kPE (lN - 1)/e0M) - 1)/(exp(kPE) - 1) for lN > 1, else 0."""
     e = math.exp(q[PASSIVE_RATE] * max(lN - 1.0, 0.0))
     return (e - 1.0) * q[PASSIVE_SCALE], q[PASSIVE_SLOPE] * e * (1.0 if lN > 1.0 else 0.0)
 
 
-@jit_noalloc
+@jit_inline
 def tendon_fl(strain, q):
     """Thelen 2003's tendon force-strain curve, OpenSim calcfse / calcDfseDtlN: 0 when slack, exponential toe for
     0 < strain <= eToe = 99 e0T e^3/(166 e^3 - 67), then klin (strain - eToe) + 0.33 with
@@ -133,7 +133,7 @@ def _fv_branch(shortening, q):
     return alpha_l + (1.0 - alpha_l) * s, (q[FV_INV_AF] + k2) * s - k2
 
 
-@jit_noalloc
+@jit_inline
 def fv_inverse(ft, a, q):
     """OpenSim calcdlceN / calcDdlceDaFalFv (Thelen 2003 Eq 6): vN = c (ft - 1)/(b/(a fal)),
     c = 0.25 + 0.75 a, on 0 < ft < fv_linear_extrap_threshold Flen, extended linearly (C1)
@@ -146,7 +146,7 @@ def fv_inverse(ft, a, q):
     return c * (fc - 1.0) * inv_d + slope * (ft - fc), slope
 
 
-@jit_noalloc
+@jit_inline
 def fv(vN, a, q):
     """Exact inverse of fv_inverse (including its linear extrapolation): ft = Fm/(a fal)
     = (c + alpha vN)/(c - beta vN) on the curve, linear below vN = -c (ft = 0) and above the

@@ -87,9 +87,9 @@ def drive_for(q, a, target, dt, base, a_low, a_high):
 
 
 @jit_noalloc
-def tick_force(q, s, u, lmt, vmt, dt, base, row, out):
+def tick_force(q, s, u, lmt, vmt, dt, base, row):
     """(F^T [N], activation) of the muscle after kernel.step's tick of drive u in [0, 1] from its
-    state s (unchanged: row receives a copy and is advanced; out: len(OUTPUTS) x 1 of work)."""
+    state s (unchanged: row receives a copy and is advanced)."""
     for j in range(s.size):
         row[j] = s[j]
     li, vi, _ = kernel._geometry(q, row, lmt, vmt)
@@ -98,20 +98,19 @@ def tick_force(q, s, u, lmt, vmt, dt, base, row, out):
     kernel._advance(q, row, row[kernel.LMT], li, target, dt, n, True)
     if q[KIND] == ELASTIC:
         return elastic.outputs(row[kernel.L], li, q)[0], row[kernel.A]
-    kernel._evaluate(q, row, li, vi, out, 0)
-    return out[kernel.FORCE, 0], row[kernel.A]
+    return kernel._outputs(q, row, li, vi)[0], row[kernel.A]
 
 
 @jit_noalloc
-def force_line(q, s, u0, lower, upper, lmt, vmt, dt, base, row, out):
+def force_line(q, s, u0, lower, upper, lmt, vmt, dt, base, row):
     """(F_0, G, a_0): the muscle's tendon force after the tick as F_0 + G a [N, N], the secant
     through the one-tick predictions of drives u0 and u0 +- DRIVE_STEP (kept within [lower, upper]),
     and a_0 the activation that u0 gives (G = 0 when the two activations are equal)."""
-    F, a = tick_force(q, s, u0, lmt, vmt, dt, base, row, out)
+    F, a = tick_force(q, s, u0, lmt, vmt, dt, base, row)
     u1 = u0 + DRIVE_STEP if u0 + DRIVE_STEP <= upper else max(u0 - DRIVE_STEP, lower)
     if u1 == u0:
         return F, 0.0, a
-    F1, a1 = tick_force(q, s, u1, lmt, vmt, dt, base, row, out)
+    F1, a1 = tick_force(q, s, u1, lmt, vmt, dt, base, row)
     if a1 == a:
         return F, 0.0, a
     G = (F1 - F) / (a1 - a)
@@ -132,14 +131,14 @@ def solve_tick(P, S, data, weights, roles, options, a, u, work):
         return 0, False
     lmt, vmt, arms, reference, held = data
     dt, max_step, tolerance, max_iterations, move_weight = options
-    qp, emg, reach, row, out = work
+    qp, emg, reach, row = work
     base = kernel.substep_base(dt, max_step)
     F0, G, lower, upper = qp[1], qp[2], qp[7], qp[8]
     for i in range(a.size):
         q, s = P[i], S[i]
         now = s[kernel.A]
         if roles[i] == frame.FIXED:  # its held drive, and the force that gives
-            F, emg[i] = tick_force(q, s, held[i], lmt[i], vmt[i], dt, base, row, out)
+            F, emg[i] = tick_force(q, s, held[i], lmt[i], vmt[i], dt, base, row)
             lower[i] = upper[i] = a[i] = emg[i]
             F0[i], G[i] = F, 0.0
             continue
@@ -150,7 +149,7 @@ def solve_tick(P, S, data, weights, roles, options, a, u, work):
         lower[i], upper[i] = reach[i, 0], reach[i, 1]
         # below min_activation every drive lands on the same activation
         u0 = min(max(u[i], q[A_MIN]), 1.0) if np.isfinite(u[i]) else q[A_MIN]
-        F0[i], G[i], a[i] = force_line(q, s, u0, q[A_MIN], 1.0, lmt[i], vmt[i], dt, base, row, out)
+        F0[i], G[i], a[i] = force_line(q, s, u0, q[A_MIN], 1.0, lmt[i], vmt[i], dt, base, row)
     frame.assemble((lmt, vmt, arms, reference, emg), weights, roles, qp)
     D, b = qp[4], qp[6]
     for i in range(a.size):  # the activation's move over the tick
@@ -168,5 +167,4 @@ def solve_tick(P, S, data, weights, roles, options, a, u, work):
 
 def workspace(n: int, dofs: int) -> tuple:
     """solve_tick's work arrays for n muscles and `dofs` DoFs."""
-    state, outputs = len(kernel.STATE), len(kernel.OUTPUTS)
-    return frame.workspace(n, dofs), np.zeros(n), np.zeros((n, 2)), np.zeros(state), np.zeros((outputs, 1))
+    return frame.workspace(n, dofs), np.zeros(n), np.zeros((n, 2)), np.zeros(len(kernel.STATE))

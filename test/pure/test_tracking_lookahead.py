@@ -68,13 +68,13 @@ def test_the_one_tick_line_predicts_the_stepped_force():
     bank, lmt, vmt = moving_bank()
     rows, state = bank.kernel_arrays()
     a_now = state[:, STATE.index("activation")]
-    row, out = np.zeros(len(STATE)), np.zeros((7, 1))
+    row = np.zeros(len(STATE))
     low = stepped(bank, 0.0, lmt, vmt).activation
     high = stepped(bank, 1.0, lmt, vmt).activation
     for i in range(4):
         a0 = 0.5 * (low[i] + high[i])
         u0 = lookahead.drive_for(rows[i], a_now[i], a0, DT, 1, low[i], high[i])
-        F0, G, a_line = lookahead.force_line(rows[i], state[i], u0, 0.0, 1.0, lmt[i], vmt[i], DT, 1, row, out)
+        F0, G, a_line = lookahead.force_line(rows[i], state[i], u0, 0.0, 1.0, lmt[i], vmt[i], DT, 1, row)
         assert abs(a_line - a0) <= 1e-9 and G > 0.0, (i, F0, G)
         for a in (a0, low[i] + 0.1 * (high[i] - low[i]), high[i] - 0.1 * (high[i] - low[i])):  # a0, then a third
             drive = np.full(4, 0.5)
