@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 2370525558
+    nanoseconds: 4499826703
   starting_time:
-    nanoseconds_since_epoch: 1797310023862118139
-  message_count: 7960
+    nanoseconds_since_epoch: 1798193913653667039
+  message_count: 28187
   topics_with_message_count:
   - topic_metadata:
       name: /excitation
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1373
+    message_count: 2036
   - topic_metadata:
       name: /musculotendon_state
       type: sensor_msgs/msg/JointState
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1367
+    message_count: 2037
   - topic_metadata:
       name: /tendon_force
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /muscle_state
       type: sensor_msgs/msg/JointState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /muscle_activation
       type: sensor_msgs/msg/JointState
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /pennation_angle
       type: sensor_msgs/msg/JointState
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /active_fiber_force
       type: sensor_msgs/msg/JointState
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /passive_fiber_force
       type: sensor_msgs/msg/JointState
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 869
+    message_count: 4018
   - topic_metadata:
       name: /muscle_node/control
       type: std_msgs/msg/String
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
   - path: elastic_excitation_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797310023862118139
+      nanoseconds_since_epoch: 1798193913653667039
     duration:
-      nanoseconds: 2370525558
-    message_count: 7960
+      nanoseconds: 4499826703
+    message_count: 28187
   custom_data: null
   ros_distro: jazzy

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 2305441477
+    nanoseconds: 2327371969
   starting_time:
-    nanoseconds_since_epoch: 1797946097045114768
-  message_count: 25523
+    nanoseconds_since_epoch: 1798193920071671985
+  message_count: 29598
   topics_with_message_count:
   - topic_metadata:
       name: /excitation
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2014
+    message_count: 2311
   - topic_metadata:
       name: /joint_states
       type: sensor_msgs/msg/JointState
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2012
+    message_count: 2311
   - topic_metadata:
       name: /tendon_force
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /muscle_state
       type: sensor_msgs/msg/JointState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /muscle_activation
       type: sensor_msgs/msg/JointState
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /pennation_angle
       type: sensor_msgs/msg/JointState
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /active_fiber_force
       type: sensor_msgs/msg/JointState
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /passive_fiber_force
       type: sensor_msgs/msg/JointState
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /joint_torque
       type: sensor_msgs/msg/JointState
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /musculotendon_geometry
       type: sensor_msgs/msg/JointState
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /torque_residual
       type: sensor_msgs/msg/JointState
@@ -248,7 +248,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /excitation_used
       type: sensor_msgs/msg/JointState
@@ -270,7 +270,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1975
+    message_count: 2296
   - topic_metadata:
       name: /reference_torque
       type: sensor_msgs/msg/JointState
@@ -292,7 +292,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1744
+    message_count: 2013
   - topic_metadata:
       name: /muscle_node/control
       type: std_msgs/msg/String
@@ -322,9 +322,9 @@ rosbag2_bagfile_information:
   files:
   - path: hybrid_joint_space_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797946097045114768
+      nanoseconds_since_epoch: 1798193920071671985
     duration:
-      nanoseconds: 2305441477
-    message_count: 25523
+      nanoseconds: 2327371969
+    message_count: 29598
   custom_data: null
   ros_distro: jazzy

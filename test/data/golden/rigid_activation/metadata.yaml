@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 2314430332
+    nanoseconds: 2344364888
   starting_time:
-    nanoseconds_since_epoch: 1797310017896092930
-  message_count: 12068
+    nanoseconds_since_epoch: 1798193777028815157
+  message_count: 12340
   topics_with_message_count:
   - topic_metadata:
       name: /activation
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1543
+    message_count: 1551
   - topic_metadata:
       name: /musculotendon_state
       type: sensor_msgs/msg/JointState
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1545
+    message_count: 1551
   - topic_metadata:
       name: /tendon_force
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /muscle_state
       type: sensor_msgs/msg/JointState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /muscle_activation
       type: sensor_msgs/msg/JointState
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /pennation_angle
       type: sensor_msgs/msg/JointState
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /active_fiber_force
       type: sensor_msgs/msg/JointState
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /passive_fiber_force
       type: sensor_msgs/msg/JointState
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 1496
+    message_count: 1539
   - topic_metadata:
       name: /muscle_node/control
       type: std_msgs/msg/String
@@ -212,9 +212,9 @@ rosbag2_bagfile_information:
   files:
   - path: rigid_activation_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797310017896092930
+      nanoseconds_since_epoch: 1798193777028815157
     duration:
-      nanoseconds: 2314430332
-    message_count: 12068
+      nanoseconds: 2344364888
+    message_count: 12340
   custom_data: null
   ros_distro: jazzy
