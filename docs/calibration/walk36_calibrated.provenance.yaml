@@ -2,7 +2,7 @@ command: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometr
   config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5
   --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml
   --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-date: '2026-12-24T06:18:18+00:00'
+date: '2026-12-25T10:28:24+00:00'
 base_parameters: config/ceinms_lowerlimb_r.yaml
 windows:
 - trial: test/data/ceinms/data/walk36
@@ -26,8 +26,8 @@ validation:
 dofs:
 - ankle_angle_r
 - knee_angle_r
-objective: 1.238616275029535
-data_objective: 1.2003779335551095
+objective: 1.2190034045491405
+data_objective: 1.1764353859643304
 prior:
   weight: 0.01
   selection: cross-validation
@@ -105,7 +105,7 @@ optimiser: cma
 seed: 1
 generations: 300
 evaluations: 4800
-seconds: 34.29
+seconds: 71.35
 workers: 2
 geometry:
   source: geometry file
@@ -222,584 +222,584 @@ emg_rest:
       vas_lat_r: 0.0008234100000000001
       vas_med_r: 0.00420104
 activation:
-  delay_s: 0.1682994468713388
+  delay_s: 0.17092971211832372
   C1: -0.5
   C2: -0.5
   shape_factor:
-    tib_ant_r: -0.8020692004116516
-    soleus_r: -2.9306869742367145
-    med_gas_r: -2.7495695633642314
-    lat_gas_r: -0.2952530568814886
-    rect_fem_r: -1.9962179853815534
-    vas_med_r: -0.06188654773853752
-    vas_int_r: -0.008555527216085768
-    vas_lat_r: -0.046893305290885756
-    bifemlh_r: -1.7458623459782174
-    semimem_r: -0.0010210473294285372
-    bifemsh_r: -0.008129628913902565
+    tib_ant_r: -0.24553742624292685
+    soleus_r: -2.9973567708823423
+    med_gas_r: -2.8222547653870995
+    lat_gas_r: -0.001081051032583158
+    rect_fem_r: -1.9635649632190622
+    vas_med_r: -0.047053368349976754
+    vas_int_r: -0.10625343157397937
+    vas_lat_r: -0.04120535099936218
+    bifemlh_r: -1.0203438332886647
+    semimem_r: -0.0060859621431941235
+    bifemsh_r: -0.2830903485359504
 calibrated:
-  strength.dorsiflexors: 0.6087930133567269
-  strength.soleus: 1.0910963907883577
-  strength.gastrocnemii: 0.7371972535180737
-  strength.rectus_femoris: 1.0478883197753956
-  strength.vasti: 0.500349834691235
-  strength.hamstrings: 0.9976506807708666
-  shape_factor.tib_ant_r: -0.8020692004116516
-  shape_factor.soleus_r: -2.9306869742367145
-  shape_factor.med_gas_r: -2.7495695633642314
-  shape_factor.lat_gas_r: -0.2952530568814886
-  shape_factor.rect_fem_r: -1.9962179853815534
-  shape_factor.vas_med_r: -0.06188654773853752
-  shape_factor.vas_int_r: -0.008555527216085768
-  shape_factor.vas_lat_r: -0.046893305290885756
-  shape_factor.bifemlh_r: -1.7458623459782174
-  shape_factor.semimem_r: -0.0010210473294285372
-  shape_factor.bifemsh_r: -0.008129628913902565
-  tendon_slack_length.tib_ant_r: 0.994741629462459
-  tendon_slack_length.soleus_r: 0.997918748272246
-  tendon_slack_length.med_gas_r: 1.0164171674547053
-  tendon_slack_length.lat_gas_r: 0.9500018433266857
-  tendon_slack_length.rect_fem_r: 0.9956120633112635
-  tendon_slack_length.vas_med_r: 1.0207911704589998
-  tendon_slack_length.vas_int_r: 1.0380499142239228
-  tendon_slack_length.vas_lat_r: 1.030384396057477
-  tendon_slack_length.bifemlh_r: 0.9500787437151702
-  tendon_slack_length.semimem_r: 0.9975106584751131
-  tendon_slack_length.bifemsh_r: 0.9770375509790847
-  optimal_fiber_length.tib_ant_r: 1.0013104214660307
-  optimal_fiber_length.soleus_r: 1.0023519196508153
-  optimal_fiber_length.med_gas_r: 0.9910890213062464
-  optimal_fiber_length.lat_gas_r: 0.976562488352248
-  optimal_fiber_length.rect_fem_r: 1.0127973601147469
-  optimal_fiber_length.vas_med_r: 1.0110802933943586
-  optimal_fiber_length.vas_int_r: 1.0059231133548276
-  optimal_fiber_length.vas_lat_r: 1.0056478711098251
-  optimal_fiber_length.bifemlh_r: 0.9765629042858438
-  optimal_fiber_length.semimem_r: 1.001749205587824
-  optimal_fiber_length.bifemsh_r: 0.9974999481829917
-  delay: 0.1682994468713388
+  strength.dorsiflexors: 0.5016846085729881
+  strength.soleus: 1.2120859359365008
+  strength.gastrocnemii: 0.7371117825854369
+  strength.rectus_femoris: 0.9785757965080171
+  strength.vasti: 0.5591916293078761
+  strength.hamstrings: 1.049333634049722
+  shape_factor.tib_ant_r: -0.24553742624292685
+  shape_factor.soleus_r: -2.9973567708823423
+  shape_factor.med_gas_r: -2.8222547653870995
+  shape_factor.lat_gas_r: -0.001081051032583158
+  shape_factor.rect_fem_r: -1.9635649632190622
+  shape_factor.vas_med_r: -0.047053368349976754
+  shape_factor.vas_int_r: -0.10625343157397937
+  shape_factor.vas_lat_r: -0.04120535099936218
+  shape_factor.bifemlh_r: -1.0203438332886647
+  shape_factor.semimem_r: -0.0060859621431941235
+  shape_factor.bifemsh_r: -0.2830903485359504
+  tendon_slack_length.tib_ant_r: 0.9977477965712062
+  tendon_slack_length.soleus_r: 1.0368436656478894
+  tendon_slack_length.med_gas_r: 1.0119249110736857
+  tendon_slack_length.lat_gas_r: 0.9501246947812234
+  tendon_slack_length.rect_fem_r: 1.00113389976676
+  tendon_slack_length.vas_med_r: 1.0418382877413388
+  tendon_slack_length.vas_int_r: 1.0232273807736907
+  tendon_slack_length.vas_lat_r: 1.0405142298029828
+  tendon_slack_length.bifemlh_r: 0.950000120070709
+  tendon_slack_length.semimem_r: 0.9979631941248736
+  tendon_slack_length.bifemsh_r: 0.9783704261076096
+  optimal_fiber_length.tib_ant_r: 1.0217969485880747
+  optimal_fiber_length.soleus_r: 0.9951249410461664
+  optimal_fiber_length.med_gas_r: 0.9956968339337465
+  optimal_fiber_length.lat_gas_r: 0.9786540435796861
+  optimal_fiber_length.rect_fem_r: 1.0087629959168476
+  optimal_fiber_length.vas_med_r: 1.0113950960251088
+  optimal_fiber_length.vas_int_r: 1.0068117519244455
+  optimal_fiber_length.vas_lat_r: 1.0068790931180378
+  optimal_fiber_length.bifemlh_r: 0.9750020463948277
+  optimal_fiber_length.semimem_r: 0.9935791291016931
+  optimal_fiber_length.bifemsh_r: 0.9879512872906123
+  delay: 0.17092971211832372
 identifiability:
 - name: strength.dorsiflexors
-  value: 0.6087930133567269
+  value: 0.5016846085729881
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
-  at_bound: null
-  curvature: 0.243021283402157
-  spread: 3.1405491679421447
-  spread_alone: 0.31230234735192286
+  at_bound: lower
+  curvature: 0.15340079146203406
+  spread: 3.8797638520034248
+  spread_alone: 0.3890989019456668
   partner: shape_factor.tib_ant_r
-  cma_sd: 0.028294266095521027
+  cma_sd: 0.03324439449479307
   undetermined: true
 - name: strength.soleus
-  value: 1.0910963907883577
+  value: 1.2120859359365008
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 2.961252743534441
-  spread: 1.4440741491823064
-  spread_alone: 0.08946633885724563
+  curvature: 2.357696624995606
+  spread: 1.8965426492171003
+  spread_alone: 0.09924984666352356
   partner: shape_factor.soleus_r
-  cma_sd: 0.022668321315170437
+  cma_sd: 0.029135804274762898
   undetermined: true
 - name: strength.gastrocnemii
-  value: 0.7371972535180737
+  value: 0.7371117825854369
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 22.587039014435305
-  spread: 0.4133504476571677
-  spread_alone: 0.032394236800614144
+  curvature: 22.90892230301076
+  spread: 0.3685844001144442
+  spread_alone: 0.03183988391880989
   partner: null
-  cma_sd: 0.015653135835970975
+  cma_sd: 0.019555816711882144
   undetermined: true
 - name: strength.rectus_femoris
-  value: 1.0478883197753956
+  value: 0.9785757965080171
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 0.9924269728155936
-  spread: 1.8629779583447488
-  spread_alone: 0.15454256777135028
+  curvature: 0.9256530882423005
+  spread: 1.8789693792801685
+  spread_alone: 0.15839799433603835
   partner: shape_factor.rect_fem_r
-  cma_sd: 0.027932829430634853
+  cma_sd: 0.03369742566221792
   undetermined: true
 - name: strength.vasti
-  value: 0.500349834691235
+  value: 0.5591916293078761
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
-  at_bound: lower
-  curvature: 1.6310696693129345
-  spread: 0.9197468572002541
-  spread_alone: 0.12054831593128332
+  at_bound: null
+  curvature: 1.583089443886031
+  spread: 1.0360708193376247
+  spread_alone: 0.1211214548932241
   partner: null
-  cma_sd: 0.023927904274415004
+  cma_sd: 0.02951753113613718
   undetermined: true
 - name: strength.hamstrings
-  value: 0.9976506807708666
+  value: 1.049333634049722
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 3.3216146205569426
-  spread: 1.5705762310092937
-  spread_alone: 0.08447394602608838
+  curvature: 2.9302266190990793
+  spread: 1.5995230425793558
+  spread_alone: 0.08902729965831892
   partner: null
-  cma_sd: 0.025494124420262585
+  cma_sd: 0.029422387774494883
   undetermined: true
 - name: shape_factor.tib_ant_r
-  value: -0.8020692004116516
+  value: -0.24553742624292685
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.09893123404837165
-  spread: 4.956491668786241
-  spread_alone: 0.4894751975565481
+  curvature: 0.05327458163475865
+  spread: 6.866129363524953
+  spread_alone: 0.6602581663245733
   partner: strength.dorsiflexors
-  cma_sd: 0.033756292102640785
+  cma_sd: 0.04313479199916439
   undetermined: true
 - name: shape_factor.soleus_r
-  value: -2.9306869742367145
+  value: -2.9973567708823423
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: null
-  curvature: 1.9574297203337057
-  spread: 1.7423427070342556
-  spread_alone: 0.11004094580616004
+  at_bound: lower
+  curvature: 1.7947318888266675
+  spread: 1.7516572183513863
+  spread_alone: 0.1137559222301926
   partner: strength.soleus
-  cma_sd: 0.0292421285668098
+  cma_sd: 0.033317577614073474
   undetermined: true
 - name: shape_factor.med_gas_r
-  value: -2.7495695633642314
+  value: -2.8222547653870995
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 1.7558693707762507
-  spread: 0.7553206137374189
-  spread_alone: 0.1161853316445388
+  curvature: 1.772393288476568
+  spread: 0.7162450576482569
+  spread_alone: 0.11447054669821485
   partner: null
-  cma_sd: 0.02700349897340417
+  cma_sd: 0.03379145780688305
   undetermined: true
 - name: shape_factor.lat_gas_r
-  value: -0.2952530568814886
+  value: -0.001081051032583158
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: null
-  curvature: 0.04603530120770072
-  spread: 2.823830996383002
-  spread_alone: 0.717549570815396
+  at_bound: upper
+  curvature: 0.040172835356479586
+  spread: 3.059455090956257
+  spread_alone: 0.760339517621962
   partner: null
-  cma_sd: 0.036996918042659324
+  cma_sd: 0.04589717129864752
   undetermined: true
 - name: shape_factor.rect_fem_r
-  value: -1.9962179853815534
+  value: -1.9635649632190622
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.6334763068878092
-  spread: 1.791662492569657
-  spread_alone: 0.19343373402444466
+  curvature: 0.5417265289401643
+  spread: 1.9190454475699108
+  spread_alone: 0.20705406125796938
   partner: strength.rectus_femoris
-  cma_sd: 0.02786812089519294
+  cma_sd: 0.033802777913437713
   undetermined: true
 - name: shape_factor.vas_med_r
-  value: -0.06188654773853752
+  value: -0.047053368349976754
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.11669632581248514
-  spread: 3.0360822495963236
-  spread_alone: 0.450680546532893
+  curvature: 0.12871838169685718
+  spread: 3.3195617873961525
+  spread_alone: 0.4247696903481159
   partner: null
-  cma_sd: 0.03223988559985427
+  cma_sd: 0.03882965346209685
   undetermined: true
 - name: shape_factor.vas_int_r
-  value: -0.008555527216085768
+  value: -0.10625343157397937
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: upper
-  curvature: 0.07061155379393505
-  spread: 4.433585391951314
-  spread_alone: 0.579374690467497
+  at_bound: null
+  curvature: 0.09813358634270959
+  spread: 4.679120993217217
+  spread_alone: 0.4864799771982892
   partner: null
-  cma_sd: 0.028699884845515077
+  cma_sd: 0.03522488992996767
   undetermined: true
 - name: shape_factor.vas_lat_r
-  value: -0.046893305290885756
+  value: -0.04120535099936218
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.08130019796830468
-  spread: 1.6105443249451183
-  spread_alone: 0.53994758366819
+  curvature: 0.08907428022232597
+  spread: 2.3215372060918518
+  spread_alone: 0.5106197922076929
   partner: null
-  cma_sd: 0.02854640830956647
+  cma_sd: 0.03511779029873952
   undetermined: true
 - name: shape_factor.bifemlh_r
-  value: -1.7458623459782174
+  value: -1.0203438332886647
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.3710341510413333
-  spread: 2.4691799525161797
-  spread_alone: 0.25274959069957587
+  curvature: 0.3026361520736374
+  spread: 2.2492956153264543
+  spread_alone: 0.27702145256945176
   partner: null
-  cma_sd: 0.03395247663857556
+  cma_sd: 0.033360231900326394
   undetermined: true
 - name: shape_factor.semimem_r
-  value: -0.0010210473294285372
+  value: -0.0060859621431941235
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 1.2449697539401074
-  spread: 1.701871102962499
-  spread_alone: 0.1379805917906862
+  curvature: 1.3573988303851416
+  spread: 1.5464174756912024
+  spread_alone: 0.13080371239399594
   partner: null
-  cma_sd: 0.025748606026696784
+  cma_sd: 0.03163344525929989
   undetermined: true
 - name: shape_factor.bifemsh_r
-  value: -0.008129628913902565
+  value: -0.2830903485359504
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
-  at_bound: upper
-  curvature: 0.21881677258679916
-  spread: 2.407578645821314
-  spread_alone: 0.3291221409551129
+  at_bound: null
+  curvature: 0.2696324683548819
+  spread: 2.259476268017843
+  spread_alone: 0.29348621791277185
   partner: null
-  cma_sd: 0.030967952343977985
+  cma_sd: 0.037281959245922085
   undetermined: true
 - name: tendon_slack_length.tib_ant_r
-  value: 0.994741629462459
+  value: 0.9977477965712062
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.003568660301156276
-  spread: 9.928803963755577
-  spread_alone: 2.577180274971274
+  curvature: 0.0017188564031983397
+  spread: 9.95589937609566
+  spread_alone: 3.675818059968777
   partner: null
-  cma_sd: 0.02991763210834646
+  cma_sd: 0.038195681384190536
   undetermined: true
 - name: tendon_slack_length.soleus_r
-  value: 0.997918748272246
+  value: 1.0368436656478894
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.25936135321812326
-  spread: 1.1030884790768332
-  spread_alone: 0.30230461126558994
+  curvature: 0.9043390816172534
+  spread: 1.353010568371858
+  spread_alone: 0.16025373325443845
   partner: null
-  cma_sd: 0.02869482175347958
+  cma_sd: 0.04318153600515155
   undetermined: true
 - name: tendon_slack_length.med_gas_r
-  value: 1.0164171674547053
+  value: 1.0119249110736857
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 1.4847261202097084
-  spread: 1.4306845541077406
-  spread_alone: 0.12634970406694448
+  curvature: 1.1360464660513716
+  spread: 1.3745751426999
+  spread_alone: 0.1429801531280656
   partner: null
-  cma_sd: 0.028534047208946308
+  cma_sd: 0.034185338653176335
   undetermined: true
 - name: tendon_slack_length.lat_gas_r
-  value: 0.9500018433266857
+  value: 0.9501246947812234
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 2.4575043090821165
-  spread: 1.2731343294822839
-  spread_alone: 0.0982087672226126
+  curvature: 2.3981014112820254
+  spread: 1.2794838055451636
+  spread_alone: 0.0984101815581743
   partner: optimal_fiber_length.lat_gas_r
-  cma_sd: 0.025112547931733682
+  cma_sd: 0.03071209951714171
   undetermined: true
 - name: tendon_slack_length.rect_fem_r
-  value: 0.9956120633112635
+  value: 1.00113389976676
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 1.3212888753354608
-  spread: 2.121761205441992
-  spread_alone: 0.13393636691691113
+  curvature: 1.0223049599446725
+  spread: 2.1244988959149707
+  spread_alone: 0.1507244026805071
   partner: optimal_fiber_length.rect_fem_r
-  cma_sd: 0.025493906926568003
+  cma_sd: 0.03121504929317388
   undetermined: true
 - name: tendon_slack_length.vas_med_r
-  value: 1.0207911704589998
+  value: 1.0418382877413388
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.004874062672009783
-  spread: 9.085170365346801
-  spread_alone: 2.205219626070849
+  curvature: 0.004440329796492716
+  spread: 8.864344391141552
+  spread_alone: 2.2870001418687758
   partner: null
-  cma_sd: 0.030523583335508978
+  cma_sd: 0.039752349567389246
   undetermined: true
 - name: tendon_slack_length.vas_int_r
-  value: 1.0380499142239228
+  value: 1.0232273807736907
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.0060444137959550035
-  spread: 5.556891293065898
-  spread_alone: 1.9802513109631246
+  curvature: 0.01241758279474112
+  spread: 2.388511109069532
+  spread_alone: 1.367587974194342
   partner: null
-  cma_sd: 0.02896381982622593
+  cma_sd: 0.03600115838329459
   undetermined: true
 - name: tendon_slack_length.vas_lat_r
-  value: 1.030384396057477
+  value: 1.0405142298029828
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.01203114621536873
-  spread: 3.5328352695524137
-  spread_alone: 1.4036017503626521
+  curvature: 0.013533400759773384
+  spread: 2.253612712335594
+  spread_alone: 1.3099970994792207
   partner: null
-  cma_sd: 0.029608719730176185
+  cma_sd: 0.037262716781312835
   undetermined: true
 - name: tendon_slack_length.bifemlh_r
-  value: 0.9500787437151702
+  value: 0.950000120070709
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 0.1623335605307639
-  spread: 2.2408277870190134
-  spread_alone: 0.38211426096875584
+  curvature: 0.21634971779002798
+  spread: 2.238816994060909
+  spread_alone: 0.3276390355496824
   partner: null
-  cma_sd: 0.028517486460099044
+  cma_sd: 0.03447237811153797
   undetermined: true
 - name: tendon_slack_length.semimem_r
-  value: 0.9975106584751131
+  value: 0.9979631941248736
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.10103134174070143
-  spread: 1.9470955860943755
-  spread_alone: 0.4843611963650018
+  curvature: 0.11163673993228468
+  spread: 1.8092580321428897
+  spread_alone: 0.45611067063418154
   partner: null
-  cma_sd: 0.03291353197489477
+  cma_sd: 0.039600984712317065
   undetermined: true
 - name: tendon_slack_length.bifemsh_r
-  value: 0.9770375509790847
+  value: 0.9783704261076096
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 3.01909309936526e-05
-  spread: 9.998491731516532
-  spread_alone: 28.01942062045479
+  curvature: 4.1292538658426115e-05
+  spread: 9.998045523319455
+  spread_alone: 23.715812786533988
   partner: null
-  cma_sd: 0.03231247618390461
+  cma_sd: 0.04016633004908889
   undetermined: true
 - name: optimal_fiber_length.tib_ant_r
-  value: 1.0013104214660307
+  value: 1.0217969485880747
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00010505986141926903
-  spread: 9.979347186214797
-  spread_alone: 15.020313309958864
+  curvature: 4.78627626100092e-05
+  spread: 9.990076572263456
+  spread_alone: 22.02799271926059
   partner: null
-  cma_sd: 0.0321947284640878
+  cma_sd: 0.04070722140239969
   undetermined: true
 - name: optimal_fiber_length.soleus_r
-  value: 1.0023519196508153
+  value: 0.9951249410461664
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0022625273904330412
-  spread: 9.621920542544704
-  spread_alone: 3.236685340175403
+  curvature: 0.0042500146419208835
+  spread: 9.694731887470564
+  spread_alone: 2.3376451794711723
   partner: null
-  cma_sd: 0.028876530686553572
+  cma_sd: 0.0352712674607266
   undetermined: true
 - name: optimal_fiber_length.med_gas_r
-  value: 0.9910890213062464
+  value: 0.9956968339337465
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00499942309368289
-  spread: 8.362631698740373
-  spread_alone: 2.177396184446365
+  curvature: 0.003977382000466418
+  spread: 8.060426976166436
+  spread_alone: 2.41643519962404
   partner: null
-  cma_sd: 0.03056143991320423
+  cma_sd: 0.035967149191367856
   undetermined: true
 - name: optimal_fiber_length.lat_gas_r
-  value: 0.976562488352248
+  value: 0.9786540435796861
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.03381179821705128
-  spread: 9.908266484209127
-  spread_alone: 0.8372656408595988
+  curvature: 0.03363154022201104
+  spread: 9.907382299316657
+  spread_alone: 0.8309988577176571
   partner: tendon_slack_length.lat_gas_r
-  cma_sd: 0.029444425342561472
+  cma_sd: 0.038894972393795635
   undetermined: true
 - name: optimal_fiber_length.rect_fem_r
-  value: 1.0127973601147469
+  value: 1.0087629959168476
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.06481429572978688
-  spread: 9.691741046271295
-  spread_alone: 0.6047306772145478
+  curvature: 0.049505770689878006
+  spread: 9.73177325442047
+  spread_alone: 0.6849295326702673
   partner: tendon_slack_length.rect_fem_r
-  cma_sd: 0.03081852241126912
+  cma_sd: 0.03950715579086647
   undetermined: true
 - name: optimal_fiber_length.vas_med_r
-  value: 1.0110802933943586
+  value: 1.0113950960251088
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.005340173446173311
-  spread: 2.6613512659795977
-  spread_alone: 2.1067825963207523
+  curvature: 0.005664996155098823
+  spread: 2.297343723435067
+  spread_alone: 2.024762065783993
   partner: null
-  cma_sd: 0.03223835171103402
+  cma_sd: 0.03689218217932099
   undetermined: true
 - name: optimal_fiber_length.vas_int_r
-  value: 1.0059231133548276
+  value: 1.0068117519244455
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.003026710885867924
-  spread: 3.5593647064958245
-  spread_alone: 2.798413802416848
+  curvature: 0.004592589112519217
+  spread: 2.6864587266845876
+  spread_alone: 2.2487698474583113
   partner: null
-  cma_sd: 0.03020626351212261
+  cma_sd: 0.037458483737184224
   undetermined: true
 - name: optimal_fiber_length.vas_lat_r
-  value: 1.0056478711098251
+  value: 1.0068790931180378
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.007498897342057259
-  spread: 2.315634842921238
-  spread_alone: 1.777864669030982
+  curvature: 0.005734615310564747
+  spread: 2.487669053506418
+  spread_alone: 2.012434066412182
   partner: null
-  cma_sd: 0.028440320291860326
+  cma_sd: 0.033570023412757034
   undetermined: true
 - name: optimal_fiber_length.bifemlh_r
-  value: 0.9765629042858438
+  value: 0.9750020463948277
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
-  at_bound: null
-  curvature: 0.00560263321747886
-  spread: 9.822310955431327
-  spread_alone: 2.0568437796422985
+  at_bound: lower
+  curvature: 0.007845558738514826
+  spread: 9.822712167296416
+  spread_alone: 1.7205284813210666
   partner: null
-  cma_sd: 0.0331962910853416
+  cma_sd: 0.0408645250845031
   undetermined: true
 - name: optimal_fiber_length.semimem_r
-  value: 1.001749205587824
+  value: 0.9935791291016931
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00033106841658221155
-  spread: 9.912814759968176
-  spread_alone: 8.461327942907484
+  curvature: 0.00036073782650551005
+  spread: 9.91683444371102
+  spread_alone: 8.023760614994789
   partner: null
-  cma_sd: 0.029375396215307124
+  cma_sd: 0.03697011573281624
   undetermined: true
 - name: optimal_fiber_length.bifemsh_r
-  value: 0.9974999481829917
+  value: 0.9879512872906123
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 2.6888789964629854e-05
-  spread: 9.996121921074078
-  spread_alone: 29.690107780406212
+  curvature: 3.818941842868197e-05
+  spread: 9.995014504060267
+  spread_alone: 24.660523008098785
   partner: null
-  cma_sd: 0.030059053206555424
+  cma_sd: 0.03851909389496311
   undetermined: true
 - name: delay
-  value: 0.1682994468713388
+  value: 0.17092971211832372
   bounds:
   - 0.0
   - 0.25
   prior: 0.1
   at_bound: null
-  curvature: 75.00652848813036
-  spread: 0.03261366723840651
-  spread_alone: 0.01777656604737108
+  curvature: 71.16655995955861
+  spread: 0.03508608291043481
+  spread_alone: 0.01806491068236657
   partner: null
-  cma_sd: 0.009466088850759858
+  cma_sd: 0.011291655527848261
   undetermined: false
 seconds_by_stage:
-  cross_validation: 23.04
-  calibration: 34.29
-  identifiability: 0.31
+  cross_validation: 55.47
+  calibration: 71.35
+  identifiability: 0.58

@@ -1,5 +1,5 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-24T06:18:18+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
-# Objective 1.23862 after 4800 evaluations (cma, seed 1); activation delay 0.1683 s and shape factors in walk36_calibrated.provenance.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-25T10:28:24+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk36@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk45 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk36_calibrated.yaml
+# Objective 1.219 after 4800 evaluations (cma, seed 1); activation delay 0.1709 s and shape factors in walk36_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:
     rate_hz: 1000.0
@@ -20,9 +20,9 @@ muscle_node:
       tib_ant_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 550.9576770878379
-        optimal_fiber_length: 0.09812842130367101
-        tendon_slack_length: 0.22182738337012836
+        max_isometric_force: 454.02457075855426
+        optimal_fiber_length: 0.10013610096163132
+        tendon_slack_length: 0.222497758635379
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -39,9 +39,9 @@ muscle_node:
       soleus_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 3872.3010909078816
-        optimal_fiber_length: 0.050117595982540765
-        tendon_slack_length: 0.2494796870680615
+        max_isometric_force: 4301.692986638642
+        optimal_fiber_length: 0.04975624705230833
+        tendon_slack_length: 0.25921091641197236
         pennation_angle_at_optimal: 0.43633231
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -58,9 +58,9 @@ muscle_node:
       med_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1148.553320981159
-        optimal_fiber_length: 0.059465341278374786
-        tendon_slack_length: 0.3964026953073351
+        max_isometric_force: 1148.4201572681106
+        optimal_fiber_length: 0.05974181003602479
+        tendon_slack_length: 0.3946507153187374
         pennation_angle_at_optimal: 0.29670597
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -77,9 +77,9 @@ muscle_node:
       lat_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 503.5057241528444
-        optimal_fiber_length: 0.06249999925454387
-        tendon_slack_length: 0.36100070046414057
+        max_isometric_force: 503.4473475058534
+        optimal_fiber_length: 0.06263385878909991
+        tendon_slack_length: 0.3610473840168649
         pennation_angle_at_optimal: 0.13962634
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -96,9 +96,9 @@ muscle_node:
       rect_fem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1224.9814458174376
-        optimal_fiber_length: 0.11545889905308114
-        tendon_slack_length: 0.30863973962649166
+        max_isometric_force: 1143.955106117872
+        optimal_fiber_length: 0.11499898153452064
+        tendon_slack_length: 0.3103515089276956
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -115,9 +115,9 @@ muscle_node:
       vas_med_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 647.452686090458
-        optimal_fiber_length: 0.0899861461120979
-        tendon_slack_length: 0.12861968747783398
+        max_isometric_force: 723.5939683243918
+        optimal_fiber_length: 0.09001416354623468
+        tendon_slack_length: 0.1312716242554087
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -134,9 +134,9 @@ muscle_node:
       vas_int_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 682.9775243535357
-        optimal_fiber_length: 0.08751531086187
-        tendon_slack_length: 0.14117478833445352
+        max_isometric_force: 763.2965740052509
+        optimal_fiber_length: 0.08759262241742675
+        tendon_slack_length: 0.13915892378522193
         pennation_angle_at_optimal: 0.05235988
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -153,9 +153,9 @@ muscle_node:
       vas_lat_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 936.1545407073006
-        optimal_fiber_length: 0.08447442117322532
-        tendon_slack_length: 0.1617703501810239
+        max_isometric_force: 1046.2475384350362
+        optimal_fiber_length: 0.08457784382191517
+        tendon_slack_length: 0.1633607340790683
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -172,9 +172,9 @@ muscle_node:
       bifemlh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 893.8950099706965
-        optimal_fiber_length: 0.10644535656715698
-        tendon_slack_length: 0.3097256704511455
+        max_isometric_force: 940.2029361085508
+        optimal_fiber_length: 0.10627522305703621
+        tendon_slack_length: 0.30970003914305116
         pennation_angle_at_optimal: 0.0
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -191,9 +191,9 @@ muscle_node:
       semimem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1284.974076832876
-        optimal_fiber_length: 0.08013993644702593
-        tendon_slack_length: 0.35810632639256557
+        max_isometric_force: 1351.541720656042
+        optimal_fiber_length: 0.07948633032813544
+        tendon_slack_length: 0.35826878669082957
         pennation_angle_at_optimal: 0.26179939
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -210,9 +210,9 @@ muscle_node:
       bifemsh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 802.1111473397767
-        optimal_fiber_length: 0.17256749103565755
-        tendon_slack_length: 0.08695634203713853
+        max_isometric_force: 843.6642417759764
+        optimal_fiber_length: 0.17091557270127591
+        tendon_slack_length: 0.08707496792357725
         pennation_angle_at_optimal: 0.40142573
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033

@@ -2,7 +2,7 @@ command: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometr
   config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5
   --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml
   --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
-date: '2026-12-24T06:19:20+00:00'
+date: '2026-12-25T10:30:34+00:00'
 base_parameters: config/ceinms_lowerlimb_r.yaml
 windows:
 - trial: test/data/ceinms/data/walk45
@@ -26,8 +26,8 @@ validation:
 dofs:
 - ankle_angle_r
 - knee_angle_r
-objective: 1.3750706027464041
-data_objective: 1.3288688805155382
+objective: 1.363274581920792
+data_objective: 1.3150529918048506
 prior:
   weight: 0.01
   selection: cross-validation
@@ -105,7 +105,7 @@ optimiser: cma
 seed: 1
 generations: 300
 evaluations: 4800
-seconds: 34.67
+seconds: 71.99
 workers: 2
 geometry:
   source: geometry file
@@ -222,584 +222,584 @@ emg_rest:
       vas_lat_r: 0.0
       vas_med_r: 0.00401216
 activation:
-  delay_s: 0.15337938660396963
+  delay_s: 0.15445640939909794
   C1: -0.5
   C2: -0.5
   shape_factor:
-    tib_ant_r: -1.35820933512603
-    soleus_r: -2.984049930279254
-    med_gas_r: -0.41650152726441103
-    lat_gas_r: -0.4380747065864461
-    rect_fem_r: -2.044460892556251
-    vas_med_r: -0.004481120855717169
-    vas_int_r: -0.01178861535157072
-    vas_lat_r: -0.34285072498372937
-    bifemlh_r: -2.192213095680341
-    semimem_r: -0.003964248130885473
-    bifemsh_r: -0.4502570707950877
+    tib_ant_r: -1.3547808827158956
+    soleus_r: -2.9988148233209735
+    med_gas_r: -0.24993791514305208
+    lat_gas_r: -0.850826521831197
+    rect_fem_r: -1.9314061437004673
+    vas_med_r: -0.0015616793851762623
+    vas_int_r: -0.00770246906014016
+    vas_lat_r: -0.2505985928175094
+    bifemlh_r: -2.125987913986667
+    semimem_r: -0.0056606284191182965
+    bifemsh_r: -0.16945974554486787
 calibrated:
-  strength.dorsiflexors: 0.5028950810669988
-  strength.soleus: 1.103049712990388
-  strength.gastrocnemii: 1.4999233801215865
-  strength.rectus_femoris: 1.2684502680427185
-  strength.vasti: 0.5015790690576656
-  strength.hamstrings: 0.8383289850013853
-  shape_factor.tib_ant_r: -1.35820933512603
-  shape_factor.soleus_r: -2.984049930279254
-  shape_factor.med_gas_r: -0.41650152726441103
-  shape_factor.lat_gas_r: -0.4380747065864461
-  shape_factor.rect_fem_r: -2.044460892556251
-  shape_factor.vas_med_r: -0.004481120855717169
-  shape_factor.vas_int_r: -0.01178861535157072
-  shape_factor.vas_lat_r: -0.34285072498372937
-  shape_factor.bifemlh_r: -2.192213095680341
-  shape_factor.semimem_r: -0.003964248130885473
-  shape_factor.bifemsh_r: -0.4502570707950877
-  tendon_slack_length.tib_ant_r: 1.016247457245191
-  tendon_slack_length.soleus_r: 1.0477773012716478
-  tendon_slack_length.med_gas_r: 1.0499836942613119
-  tendon_slack_length.lat_gas_r: 0.9504249864017408
-  tendon_slack_length.rect_fem_r: 1.0036270860267704
-  tendon_slack_length.vas_med_r: 1.0339997772695053
-  tendon_slack_length.vas_int_r: 1.0314810845930278
-  tendon_slack_length.vas_lat_r: 1.0143704722265237
-  tendon_slack_length.bifemlh_r: 0.9513033062292736
-  tendon_slack_length.semimem_r: 0.9584534741789523
-  tendon_slack_length.bifemsh_r: 0.9940226643310172
-  optimal_fiber_length.tib_ant_r: 0.9998445533289153
-  optimal_fiber_length.soleus_r: 1.024116759229912
-  optimal_fiber_length.med_gas_r: 0.9998976005126163
-  optimal_fiber_length.lat_gas_r: 0.9803093307742684
-  optimal_fiber_length.rect_fem_r: 1.022632790105031
-  optimal_fiber_length.vas_med_r: 1.0248063678058905
-  optimal_fiber_length.vas_int_r: 0.9987138152652512
-  optimal_fiber_length.vas_lat_r: 0.9963421772419256
-  optimal_fiber_length.bifemlh_r: 1.0027304931717886
-  optimal_fiber_length.semimem_r: 0.9965667874909344
-  optimal_fiber_length.bifemsh_r: 1.00860715460117
-  delay: 0.15337938660396963
+  strength.dorsiflexors: 0.5728096589267755
+  strength.soleus: 1.1452931604598038
+  strength.gastrocnemii: 1.4999019593157263
+  strength.rectus_femoris: 1.2616565919342686
+  strength.vasti: 0.5008476849278539
+  strength.hamstrings: 0.8408227836858525
+  shape_factor.tib_ant_r: -1.3547808827158956
+  shape_factor.soleus_r: -2.9988148233209735
+  shape_factor.med_gas_r: -0.24993791514305208
+  shape_factor.lat_gas_r: -0.850826521831197
+  shape_factor.rect_fem_r: -1.9314061437004673
+  shape_factor.vas_med_r: -0.0015616793851762623
+  shape_factor.vas_int_r: -0.00770246906014016
+  shape_factor.vas_lat_r: -0.2505985928175094
+  shape_factor.bifemlh_r: -2.125987913986667
+  shape_factor.semimem_r: -0.0056606284191182965
+  shape_factor.bifemsh_r: -0.16945974554486787
+  tendon_slack_length.tib_ant_r: 1.0079888721965815
+  tendon_slack_length.soleus_r: 1.049889947301776
+  tendon_slack_length.med_gas_r: 1.0484691740262282
+  tendon_slack_length.lat_gas_r: 0.9500013133946353
+  tendon_slack_length.rect_fem_r: 1.0097703149521688
+  tendon_slack_length.vas_med_r: 1.0418807917998087
+  tendon_slack_length.vas_int_r: 1.0425624917103826
+  tendon_slack_length.vas_lat_r: 1.0480362885763037
+  tendon_slack_length.bifemlh_r: 0.950847539973168
+  tendon_slack_length.semimem_r: 0.9511897623831881
+  tendon_slack_length.bifemsh_r: 1.001710918300272
+  optimal_fiber_length.tib_ant_r: 1.0074922075715262
+  optimal_fiber_length.soleus_r: 1.0226297941065472
+  optimal_fiber_length.med_gas_r: 0.9967237889947991
+  optimal_fiber_length.lat_gas_r: 0.9765886118702914
+  optimal_fiber_length.rect_fem_r: 1.006512164896261
+  optimal_fiber_length.vas_med_r: 1.010232356549474
+  optimal_fiber_length.vas_int_r: 0.9915886018243468
+  optimal_fiber_length.vas_lat_r: 0.9828064460447803
+  optimal_fiber_length.bifemlh_r: 0.9965080517810615
+  optimal_fiber_length.semimem_r: 0.9989204044713321
+  optimal_fiber_length.bifemsh_r: 1.0141307400343271
+  delay: 0.15445640939909794
 identifiability:
 - name: strength.dorsiflexors
-  value: 0.5028950810669988
+  value: 0.5728096589267755
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
-  at_bound: lower
-  curvature: 0.5098257612758101
-  spread: 2.381528805441293
-  spread_alone: 0.2271461748482463
+  at_bound: null
+  curvature: 0.5235666190001093
+  spread: 2.4658702144642275
+  spread_alone: 0.22310692936843007
   partner: shape_factor.tib_ant_r
-  cma_sd: 0.04077589781220673
+  cma_sd: 0.033177758208288916
   undetermined: true
 - name: strength.soleus
-  value: 1.103049712990388
+  value: 1.1452931604598038
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 2.4659104616339698
-  spread: 2.066821623692783
-  spread_alone: 0.10328271941891931
+  curvature: 2.413399774699588
+  spread: 2.117093236678938
+  spread_alone: 0.1039164734300421
   partner: shape_factor.soleus_r
-  cma_sd: 0.03326270163936615
+  cma_sd: 0.02625366040104449
   undetermined: true
 - name: strength.gastrocnemii
-  value: 1.4999233801215865
+  value: 1.4999019593157263
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: upper
-  curvature: 5.124788074465738
-  spread: 1.6925653223288388
-  spread_alone: 0.07164375837522585
+  curvature: 5.079944164958726
+  spread: 1.7514225480686676
+  spread_alone: 0.07162581296860253
   partner: null
-  cma_sd: 0.03314093120575417
+  cma_sd: 0.026648828117689805
   undetermined: true
 - name: strength.rectus_femoris
-  value: 1.2684502680427185
+  value: 1.2616565919342686
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 1.8280693535565935
-  spread: 2.825723599311726
-  spread_alone: 0.11995544932896988
+  curvature: 1.7207521124023564
+  spread: 2.7454907965944413
+  spread_alone: 0.12306650810722636
   partner: shape_factor.rect_fem_r
-  cma_sd: 0.03489187463156944
+  cma_sd: 0.029651742263696983
   undetermined: true
 - name: strength.vasti
-  value: 0.5015790690576656
+  value: 0.5008476849278539
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: lower
-  curvature: 3.3330855220838993
-  spread: 1.2412263244502673
-  spread_alone: 0.08883683700450447
+  curvature: 3.0389644197019385
+  spread: 1.2737255641569984
+  spread_alone: 0.09260538168600516
   partner: null
-  cma_sd: 0.02947298057710119
+  cma_sd: 0.023786347840639405
   undetermined: true
 - name: strength.hamstrings
-  value: 0.8383289850013853
+  value: 0.8408227836858525
   bounds:
   - 0.5
   - 1.5
   prior: 1.0
   at_bound: null
-  curvature: 3.487183979924226
-  spread: 1.3324025542643776
-  spread_alone: 0.08685181236430901
+  curvature: 3.3850933190265318
+  spread: 1.3267202055318805
+  spread_alone: 0.08774324885988172
   partner: null
-  cma_sd: 0.029551818768295275
+  cma_sd: 0.02366889655521915
   undetermined: true
 - name: shape_factor.tib_ant_r
-  value: -1.35820933512603
+  value: -1.3547808827158956
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.10381457986316042
-  spread: 4.513140081020519
-  spread_alone: 0.5033697818080993
+  curvature: 0.13905148462444877
+  spread: 3.966247036320279
+  spread_alone: 0.432923557666656
   partner: strength.dorsiflexors
-  cma_sd: 0.04414964034696001
+  cma_sd: 0.03714801475795817
   undetermined: true
 - name: shape_factor.soleus_r
-  value: -2.984049930279254
+  value: -2.9988148233209735
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: lower
-  curvature: 1.5756455436015637
-  spread: 2.1719415785639757
-  spread_alone: 0.12920730055247506
+  curvature: 1.6494613435315828
+  spread: 2.132945819363313
+  spread_alone: 0.12569788283230687
   partner: strength.soleus
-  cma_sd: 0.03859342929633167
+  cma_sd: 0.030619420851109705
   undetermined: true
 - name: shape_factor.med_gas_r
-  value: -0.41650152726441103
+  value: -0.24993791514305208
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 4.816822710402211
-  spread: 1.108252742894157
-  spread_alone: 0.07389856156945068
+  curvature: 4.813358242448094
+  spread: 1.1094597791241188
+  spread_alone: 0.07358256805505128
   partner: null
-  cma_sd: 0.03367845903639073
+  cma_sd: 0.026266604529217433
   undetermined: true
 - name: shape_factor.lat_gas_r
-  value: -0.4380747065864461
+  value: -0.850826521831197
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.14255599315000836
-  spread: 1.6586596086230334
-  spread_alone: 0.42955974494795524
+  curvature: 0.17205935361730723
+  spread: 1.6269000975932084
+  spread_alone: 0.3891884025802061
   partner: null
-  cma_sd: 0.03962328010328815
+  cma_sd: 0.030839965028704668
   undetermined: true
 - name: shape_factor.rect_fem_r
-  value: -2.044460892556251
+  value: -1.9314061437004673
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 2.185368229749689
-  spread: 2.464972037540724
-  spread_alone: 0.10971196745812085
+  curvature: 2.117773072483568
+  spread: 2.35296584928394
+  spread_alone: 0.11093263342259412
   partner: strength.rectus_femoris
-  cma_sd: 0.03750998538454086
+  cma_sd: 0.03098367958254532
   undetermined: true
 - name: shape_factor.vas_med_r
-  value: -0.004481120855717169
+  value: -0.0015616793851762623
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.2461966054851891
-  spread: 3.4990862816983896
-  spread_alone: 0.3268701674715566
+  curvature: 0.24188397795457023
+  spread: 3.3417752509446506
+  spread_alone: 0.32824300709849147
   partner: null
-  cma_sd: 0.03970223673452235
+  cma_sd: 0.03193383429567804
   undetermined: true
 - name: shape_factor.vas_int_r
-  value: -0.01178861535157072
+  value: -0.00770246906014016
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.155766228802611
-  spread: 2.9542444130316046
-  spread_alone: 0.41094117950377806
+  curvature: 0.14848959624260014
+  spread: 3.466440616857513
+  spread_alone: 0.4189392207777389
   partner: null
-  cma_sd: 0.03873896054688453
+  cma_sd: 0.03004326458945606
   undetermined: true
 - name: shape_factor.vas_lat_r
-  value: -0.34285072498372937
+  value: -0.2505985928175094
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.10678992086732156
-  spread: 2.9182452574749576
-  spread_alone: 0.496307894715403
+  curvature: 0.08618202270469616
+  spread: 2.958177724843717
+  spread_alone: 0.5499088288143771
   partner: null
-  cma_sd: 0.042449423469207395
+  cma_sd: 0.03236183091900834
   undetermined: true
 - name: shape_factor.bifemlh_r
-  value: -2.192213095680341
+  value: -2.125987913986667
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.2674215285900501
-  spread: 3.439381895651816
-  spread_alone: 0.3136303858945066
+  curvature: 0.259226594380483
+  spread: 3.3238263842820475
+  spread_alone: 0.31707299626652413
   partner: null
-  cma_sd: 0.04116736136385514
+  cma_sd: 0.032739134479231054
   undetermined: true
 - name: shape_factor.semimem_r
-  value: -0.003964248130885473
+  value: -0.0056606284191182965
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: upper
-  curvature: 0.6288207469467053
-  spread: 1.1725322524277322
-  spread_alone: 0.2045280533268038
+  curvature: 0.622595819097229
+  spread: 1.1419524461822774
+  spread_alone: 0.20459543237727623
   partner: null
-  cma_sd: 0.03505837980927073
+  cma_sd: 0.029154935098096146
   undetermined: true
 - name: shape_factor.bifemsh_r
-  value: -0.4502570707950877
+  value: -0.16945974554486787
   bounds:
   - -2.999
   - -0.001
   prior: -0.5
   at_bound: null
-  curvature: 0.1470202252892729
-  spread: 3.435750954626338
-  spread_alone: 0.4229877342318036
+  curvature: 0.1287147479036222
+  spread: 3.4908474498357642
+  spread_alone: 0.44997136630981804
   partner: null
-  cma_sd: 0.04084373722742956
+  cma_sd: 0.0318321133692485
   undetermined: true
 - name: tendon_slack_length.tib_ant_r
-  value: 1.016247457245191
+  value: 1.0079888721965815
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.00907005068579836
-  spread: 9.853501937168975
-  spread_alone: 1.7029874946312467
+  curvature: 0.01087404247333298
+  spread: 9.819994831810956
+  spread_alone: 1.5481160788322028
   partner: null
-  cma_sd: 0.04361140556737652
+  cma_sd: 0.033461810681355036
   undetermined: true
 - name: tendon_slack_length.soleus_r
-  value: 1.0477773012716478
-  bounds:
-  - 0.95
-  - 1.05
-  prior: 1.0
-  at_bound: null
-  curvature: 1.0586134496093396
-  spread: 1.122132219870618
-  spread_alone: 0.15763317104947322
-  partner: null
-  cma_sd: 0.044565604321381055
-  undetermined: true
-- name: tendon_slack_length.med_gas_r
-  value: 1.0499836942613119
+  value: 1.049889947301776
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: upper
-  curvature: 3.898790545494025
-  spread: 1.3363777798481224
-  spread_alone: 0.08213936928442366
+  curvature: 1.1915404506985658
+  spread: 1.0653978719152835
+  spread_alone: 0.147891985162016
   partner: null
-  cma_sd: 0.0349551836218739
+  cma_sd: 0.035368766497493015
+  undetermined: true
+- name: tendon_slack_length.med_gas_r
+  value: 1.0484691740262282
+  bounds:
+  - 0.95
+  - 1.05
+  prior: 1.0
+  at_bound: null
+  curvature: 3.3109343820991866
+  spread: 1.3912733561475212
+  spread_alone: 0.08872045223866484
+  partner: null
+  cma_sd: 0.027711297226548175
   undetermined: true
 - name: tendon_slack_length.lat_gas_r
-  value: 0.9504249864017408
+  value: 0.9500013133946353
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: lower
-  curvature: 7.931499223440186
-  spread: 1.227797476062819
-  spread_alone: 0.0575888853682826
+  curvature: 8.496767405598861
+  spread: 1.215178078269788
+  spread_alone: 0.05538245060789947
   partner: optimal_fiber_length.lat_gas_r
-  cma_sd: 0.030588729852587548
+  cma_sd: 0.025294613424998055
   undetermined: true
 - name: tendon_slack_length.rect_fem_r
-  value: 1.0036270860267704
+  value: 1.0097703149521688
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.9147524410907528
-  spread: 1.6908207428406046
-  spread_alone: 0.16957605486528182
-  partner: null
-  cma_sd: 0.033700738886006415
+  curvature: 0.9557160768949433
+  spread: 1.782127177240345
+  spread_alone: 0.1651332726449986
+  partner: optimal_fiber_length.rect_fem_r
+  cma_sd: 0.027330044130237204
   undetermined: true
 - name: tendon_slack_length.vas_med_r
-  value: 1.0339997772695053
+  value: 1.0418807917998087
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.006447927615864749
-  spread: 9.850696093886052
-  spread_alone: 2.019790099866913
+  curvature: 0.006671040893794332
+  spread: 9.102525599194355
+  spread_alone: 1.9765246379480192
   partner: null
-  cma_sd: 0.04173628387589378
+  cma_sd: 0.03333032077475921
   undetermined: true
 - name: tendon_slack_length.vas_int_r
-  value: 1.0314810845930278
+  value: 1.0425624917103826
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.008257489299883585
-  spread: 4.440378554203506
-  spread_alone: 1.7848112966412442
+  curvature: 0.010358376533397298
+  spread: 3.8033487556128707
+  spread_alone: 1.5861826196398536
   partner: null
-  cma_sd: 0.043969359999760094
+  cma_sd: 0.034502272683433144
   undetermined: true
 - name: tendon_slack_length.vas_lat_r
-  value: 1.0143704722265237
+  value: 1.0480362885763037
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.014838482660344862
-  spread: 3.671632049825777
-  spread_alone: 1.3314399047561496
-  partner: null
-  cma_sd: 0.041968004944108635
+  curvature: 0.017126485130745134
+  spread: 3.0585543565374205
+  spread_alone: 1.2335731639578429
+  partner: optimal_fiber_length.vas_lat_r
+  cma_sd: 0.034605440081652214
   undetermined: true
 - name: tendon_slack_length.bifemlh_r
-  value: 0.9513033062292736
+  value: 0.950847539973168
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
-  at_bound: null
-  curvature: 0.04010220912063493
-  spread: 3.0921923087797225
-  spread_alone: 0.8099014326321876
+  at_bound: lower
+  curvature: 0.048000351269638954
+  spread: 3.0242298180359555
+  spread_alone: 0.7368461623773239
   partner: null
-  cma_sd: 0.040455802555239444
+  cma_sd: 0.03267390791399833
   undetermined: true
 - name: tendon_slack_length.semimem_r
-  value: 0.9584534741789523
+  value: 0.9511897623831881
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 0.13780465075908377
-  spread: 2.142459285389463
-  spread_alone: 0.4369023477761593
+  curvature: 0.17412462487539757
+  spread: 2.0329915556196747
+  spread_alone: 0.38687345934353967
   partner: null
-  cma_sd: 0.04395971111698956
+  cma_sd: 0.03784760881642289
   undetermined: true
 - name: tendon_slack_length.bifemsh_r
-  value: 0.9940226643310172
+  value: 1.001710918300272
   bounds:
   - 0.95
   - 1.05
   prior: 1.0
   at_bound: null
-  curvature: 3.790301598696692e-05
-  spread: 9.998611853788198
-  spread_alone: 26.343861323535716
+  curvature: 3.426194931064524e-05
+  spread: 9.998489590189251
+  spread_alone: 27.579919844919534
   partner: null
-  cma_sd: 0.03792234393657554
+  cma_sd: 0.03303684167581048
   undetermined: true
 - name: optimal_fiber_length.tib_ant_r
-  value: 0.9998445533289153
+  value: 1.0074922075715262
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.00020480688949530947
-  spread: 9.975528949120699
-  spread_alone: 11.33297772044941
+  curvature: 0.0002543150310588606
+  spread: 9.971588124103192
+  spread_alone: 10.123088159138941
   partner: null
-  cma_sd: 0.04004508927542981
+  cma_sd: 0.033765973997379746
   undetermined: true
 - name: optimal_fiber_length.soleus_r
-  value: 1.024116759229912
+  value: 1.0226297941065472
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.003883958418573622
-  spread: 9.550301364359214
-  spread_alone: 2.602429839976105
+  curvature: 0.004215680949701964
+  spread: 9.508723727828537
+  spread_alone: 2.486366616999636
   partner: null
-  cma_sd: 0.046590320344530145
+  cma_sd: 0.034799660992821974
   undetermined: true
 - name: optimal_fiber_length.med_gas_r
-  value: 0.9998976005126163
+  value: 0.9967237889947991
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.010014614378586174
-  spread: 8.590214541757133
-  spread_alone: 1.620687193337866
+  curvature: 0.00894439389328576
+  spread: 8.700205580799821
+  spread_alone: 1.7069609093097498
   partner: null
-  cma_sd: 0.04098965564630266
+  cma_sd: 0.03434740777614987
   undetermined: true
 - name: optimal_fiber_length.lat_gas_r
-  value: 0.9803093307742684
+  value: 0.9765886118702914
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.1119075689886282
-  spread: 9.768486872934323
-  spread_alone: 0.48482676271738234
+  curvature: 0.11814262586312844
+  spread: 9.736477648958545
+  spread_alone: 0.4696731399384409
   partner: tendon_slack_length.lat_gas_r
-  cma_sd: 0.04315030029268296
+  cma_sd: 0.03696910973143497
   undetermined: true
 - name: optimal_fiber_length.rect_fem_r
-  value: 1.022632790105031
+  value: 1.006512164896261
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.04375060386105188
-  spread: 8.528400057243392
-  spread_alone: 0.7753973100148432
-  partner: null
-  cma_sd: 0.037994756660364254
+  curvature: 0.04500612771503572
+  spread: 8.788033045782516
+  spread_alone: 0.7609624198290302
+  partner: tendon_slack_length.rect_fem_r
+  cma_sd: 0.030006282478291534
   undetermined: true
 - name: optimal_fiber_length.vas_med_r
-  value: 1.0248063678058905
+  value: 1.010232356549474
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
-  at_bound: upper
-  curvature: 0.00047748428771785217
-  spread: 9.943433894424832
-  spread_alone: 7.422270421996078
+  at_bound: null
+  curvature: 0.0006447373195663039
+  spread: 9.44060629149418
+  spread_alone: 6.357811229585686
   partner: null
-  cma_sd: 0.04135393765777645
+  cma_sd: 0.03523376978677567
   undetermined: true
 - name: optimal_fiber_length.vas_int_r
-  value: 0.9987138152652512
+  value: 0.9915886018243468
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.004888840722719215
-  spread: 2.7256151998928844
-  spread_alone: 2.3196014509394782
+  curvature: 0.004065326726495152
+  spread: 3.4737538296194166
+  spread_alone: 2.531927735444192
   partner: null
-  cma_sd: 0.04839794030859121
+  cma_sd: 0.038180655183502735
   undetermined: true
 - name: optimal_fiber_length.vas_lat_r
-  value: 0.9963421772419256
+  value: 0.9828064460447803
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.002516894981516217
-  spread: 4.092368560569944
-  spread_alone: 3.2328367058293352
-  partner: null
-  cma_sd: 0.04240222292658781
+  curvature: 0.00438782601920651
+  spread: 5.731352513528213
+  spread_alone: 2.4371055248032065
+  partner: tendon_slack_length.vas_lat_r
+  cma_sd: 0.03202385427617578
   undetermined: true
 - name: optimal_fiber_length.bifemlh_r
-  value: 1.0027304931717886
+  value: 0.9965080517810615
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0012421334683963472
-  spread: 9.835381968990161
-  spread_alone: 4.601847091856549
+  curvature: 0.0015432172033094328
+  spread: 9.82510450313233
+  spread_alone: 4.109467079866366
   partner: null
-  cma_sd: 0.04069060860535482
+  cma_sd: 0.03248070521917099
   undetermined: true
 - name: optimal_fiber_length.semimem_r
-  value: 0.9965667874909344
+  value: 0.9989204044713321
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 0.0015705847223370412
-  spread: 9.91464582793381
-  spread_alone: 4.092471197635537
+  curvature: 0.0024448602569294444
+  spread: 9.895988485273696
+  spread_alone: 3.264916008812959
   partner: null
-  cma_sd: 0.0424545821185626
+  cma_sd: 0.03505362062365632
   undetermined: true
 - name: optimal_fiber_length.bifemsh_r
-  value: 1.00860715460117
+  value: 1.0141307400343271
   bounds:
   - 0.975
   - 1.025
   prior: 1.0
   at_bound: null
-  curvature: 2.7534113098172396e-05
-  spread: 9.997987561689675
-  spread_alone: 30.908702176734923
+  curvature: 2.3500943487124804e-05
+  spread: 9.998145224291394
+  spread_alone: 33.30093171889241
   partner: null
-  cma_sd: 0.03905898088437858
+  cma_sd: 0.03132510445095253
   undetermined: true
 - name: delay
-  value: 0.15337938660396963
+  value: 0.15445640939909794
   bounds:
   - 0.0
   - 0.25
   prior: 0.1
   at_bound: null
-  curvature: 91.32619595071205
-  spread: 0.032282813862000374
-  spread_alone: 0.01697143760466304
+  curvature: 88.60325287715298
+  spread: 0.03210921904952233
+  spread_alone: 0.01715039790746836
   partner: null
-  cma_sd: 0.01096672646708904
+  cma_sd: 0.00879389662633136
   undetermined: false
 seconds_by_stage:
-  cross_validation: 23.63
-  calibration: 34.67
-  identifiability: 0.33
+  cross_validation: 48.75
+  calibration: 71.99
+  identifiability: 1.09

@@ -1,5 +1,5 @@
-# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-24T06:19:20+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
-# Objective 1.37507 after 4800 evaluations (cma, seed 1); activation delay 0.1534 s and shape factors in walk45_calibrated.provenance.yaml
+# Calibrated by muscle_calibrate (muscle_ros) on 2026-12-25T10:30:34+00:00: muscle_calibrate --params-file config/ceinms_lowerlimb_r.yaml --geometry config/geometry/ceinms_gait2392_right_leg_ankle_knee.npz --trial test/data/ceinms/data/walk45@8-10.5,22-24.5,36-38.5,50-52.5 --validate test/data/ceinms/data/walk36 --compare-subject test/data/ceinms/data/subjectCalibrated.xml --generations 300 --popsize 16 --seed 1 --workers 2 --output docs/calibration/walk45_calibrated.yaml
+# Objective 1.36327 after 4800 evaluations (cma, seed 1); activation delay 0.1545 s and shape factors in walk45_calibrated.provenance.yaml
 muscle_node:
   ros__parameters:
     rate_hz: 1000.0
@@ -20,9 +20,9 @@ muscle_node:
       tib_ant_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 455.12004836563386
-        optimal_fiber_length: 0.0979847662262337
-        tendon_slack_length: 0.22662318296567757
+        max_isometric_force: 518.3927413287319
+        optimal_fiber_length: 0.09873423634200958
+        tendon_slack_length: 0.22478151849983768
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -39,9 +39,9 @@ muscle_node:
       soleus_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 3914.723431402887
-        optimal_fiber_length: 0.05120583796149561
-        tendon_slack_length: 0.26194432531791195
+        max_isometric_force: 4064.6454264718436
+        optimal_fiber_length: 0.05113148970532736
+        tendon_slack_length: 0.262472486825444
         pennation_angle_at_optimal: 0.43633231
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -58,9 +58,9 @@ muscle_node:
       med_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 2336.880626229432
-        optimal_fiber_length: 0.05999385603075698
-        tendon_slack_length: 0.40949364076191164
+        max_isometric_force: 2336.8472526139017
+        optimal_fiber_length: 0.059803427339687944
+        tendon_slack_length: 0.408902977870229
         pennation_angle_at_optimal: 0.29670597
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -77,9 +77,9 @@ muscle_node:
       lat_gas_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1024.4476686230437
-        optimal_fiber_length: 0.06273979716955318
-        tendon_slack_length: 0.3611614948326615
+        max_isometric_force: 1024.4330382126411
+        optimal_fiber_length: 0.06250167115969865
+        tendon_slack_length: 0.36100049908996146
         pennation_angle_at_optimal: 0.13962634
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -96,9 +96,9 @@ muscle_node:
       rect_fem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1482.818363341938
-        optimal_fiber_length: 0.11658013807197354
-        tendon_slack_length: 0.31112439666829883
+        max_isometric_force: 1474.87655597116
+        optimal_fiber_length: 0.11474238679817375
+        tendon_slack_length: 0.31302879763517233
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -115,9 +115,9 @@ muscle_node:
       vas_med_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 649.0433153606193
-        optimal_fiber_length: 0.09120776673472425
-        tendon_slack_length: 0.13028397193595767
+        max_isometric_force: 648.096904296643
+        optimal_fiber_length: 0.08991067973290318
+        tendon_slack_length: 0.1312769797667759
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -134,9 +134,9 @@ muscle_node:
       vas_int_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 684.6554292637135
-        optimal_fiber_length: 0.08688810192807685
-        tendon_slack_length: 0.14028142750465178
+        max_isometric_force: 683.6570899265206
+        optimal_fiber_length: 0.08626820835871817
+        tendon_slack_length: 0.14178849887261205
         pennation_angle_at_optimal: 0.05235988
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -153,9 +153,9 @@ muscle_node:
       vas_lat_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 938.4544382068923
-        optimal_fiber_length: 0.08369274288832176
-        tendon_slack_length: 0.15925616413956423
+        max_isometric_force: 937.0860185000147
+        optimal_fiber_length: 0.08255574146776155
+        tendon_slack_length: 0.1645416973064797
         pennation_angle_at_optimal: 0.08726646
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -172,9 +172,9 @@ muscle_node:
       bifemlh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 751.1427705612413
-        optimal_fiber_length: 0.10929762375572497
-        tendon_slack_length: 0.3101248778307432
+        max_isometric_force: 753.3772141825239
+        optimal_fiber_length: 0.1086193776441357
+        tendon_slack_length: 0.30997629803125276
         pennation_angle_at_optimal: 0.0
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -191,9 +191,9 @@ muscle_node:
       semimem_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 1079.7677326817843
-        optimal_fiber_length: 0.07972534299927475
-        tendon_slack_length: 0.3440847972302439
+        max_isometric_force: 1082.979745387378
+        optimal_fiber_length: 0.07991363235770657
+        tendon_slack_length: 0.3414771246955645
         pennation_angle_at_optimal: 0.26179939
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
@@ -210,9 +210,9 @@ muscle_node:
       bifemsh_r:
         model: 3b
         curves: thelen2003
-        max_isometric_force: 674.0165039411138
-        optimal_fiber_length: 0.17448903774600238
-        tendon_slack_length: 0.08846801712546053
+        max_isometric_force: 676.0215180834255
+        optimal_fiber_length: 0.17544461802593858
+        tendon_slack_length: 0.0891522717287242
         pennation_angle_at_optimal: 0.40142573
         max_contraction_velocity: 10.0
         fmax_tendon_strain: 0.033
