@@ -67,6 +67,7 @@ class MuscleNodeBehaviour:
         diagnostics, start recording if record.path is set: everything but the ticks
         (ParameterError with the reason for bad parameters). _teardown() undoes it."""
         self._before_configure = self._entities()
+        self._clock_handle = self.get_clock().handle  # the node's clock (its ROS time override included)
         self.settings = {
             name: self._declare(name, default, read_only, doc)
             for name, (default, read_only, doc) in NODE_PARAMETERS.items()
@@ -262,7 +263,7 @@ class MuscleNodeBehaviour:
     # ---- inputs ---------------------------------------------------------------------------
     def _now_ns(self) -> int:
         """The node's clock [ns] (ROS time: /clock with use_sim_time), read without building a Time."""
-        return self.get_clock().handle.get_now().nanoseconds
+        return self._clock_handle.get_now().nanoseconds
 
     def _on_drive(self, data):
         self._receive(self.settings["input_mode"], data)
@@ -290,7 +291,7 @@ class MuscleNodeBehaviour:
         """After applying the `taken` messages (their header stamps `stamps`): a warning if one did
         not decode; when recording, them (publish time: their stamp) and a tick's `messages` (log
         time `now`) to the recorder in one hand-off."""
-        undecodable = self.engine.counts[UNDECODABLE]
+        undecodable = self.engine.counts.get(UNDECODABLE, 0)
         if undecodable != self._undecodable:
             self._undecodable = undecodable
             self.get_logger().warning("undecodable JointState input", throttle_duration_sec=5.0)

@@ -14,48 +14,43 @@ both inputs costs the tick well under a period (bench/bench_node.py's flood row)
 
 from __future__ import annotations
 
-import collections
-import itertools
-
 PENDING_PER_TOPIC = 64
 SUPERSEDED = "input_superseded_before_a_tick"  # count key: a pending message dropped unread (the list was full)
 
 
 class PendingInputs:
-    """Bounded per-role pending lists of raw messages, taken in arrival order at each tick.
+    """Bounded per-role pending messages, taken in arrival order at each tick.
 
-    roles: the input roles; counts: a Counter that receives SUPERSEDED."""
+    roles: the input roles; counts: a Counter that receives SUPERSEDED. The messages of every
+    role are kept in one list in arrival order, so that neither a message nor a tick sorts."""
 
     def __init__(self, roles, counts, bound: int = PENDING_PER_TOPIC):
         if bound < 1:
             raise ValueError(f"bound = {bound!r}: must be >= 1")
         self.bound = bound
         self.counts = counts
-        self._queues = {role: collections.deque() for role in roles}
-        self._arrival = itertools.count()
+        self._roles = tuple(roles)
+        self._pending = dict.fromkeys(self._roles, 0)  # messages pending per role
+        self._items = []
 
     def put(self, role: str, data: bytes, receive_ns: int) -> None:
         """A message as received (what a subscription callback does, and nothing else)."""
-        queue = self._queues[role]
-        if len(queue) >= self.bound:
-            queue.popleft()
+        pending = self._pending[role]
+        if pending < self.bound:
+            self._pending[role] = pending + 1
+        else:  # a flood: the role's oldest message goes (a scan of at most a few bounds)
+            oldest = next(k for k, item in enumerate(self._items) if item[0] == role)
+            del self._items[oldest]
             self.counts[SUPERSEDED] += 1
-        queue.append((next(self._arrival), role, data, receive_ns))
+        self._items.append((role, data, receive_ns))
 
     def __len__(self) -> int:
-        return sum(len(q) for q in self._queues.values())
+        return len(self._items)
 
     def take(self) -> list:
         """Every pending message as (role, data, receive_ns), in arrival order; the lists are emptied."""
-        taken = [item for queue in self._queues.values() if queue for item in queue]
-        if not taken:
-            return taken
-        for queue in self._queues.values():
-            queue.clear()
-        if len(taken) > 1:
-            taken.sort(key=_arrival)
-        return [item[1:] for item in taken]
-
-
-def _arrival(item):
-    return item[0]
+        taken = self._items
+        if taken:
+            self._items = []
+            self._pending = dict.fromkeys(self._roles, 0)
+        return taken

@@ -113,29 +113,28 @@ class NodeTick:
         if not self.runs:
             stamps = self.on_inputs(items)
             return self.tick(now_ns), stamps
-        bank = self.engine.bank
-        messages = self._messages()
-        *model, last = bank.tick_arguments()
-        n = len(last[0])
+        bank, messages = self.engine.bank, self._messages()
+        P, S, nominal, max_step, excitation, last = bank.tick_arguments()
+        n = last.shape[1]
         out, flags = np.empty_like(last), np.empty(n, np.uint8)
         used, stale = np.empty((2, n)), np.empty((3, n), bool)
-        timeout_ns = -self.engine.stale_before(0)
-        tick = (now_ns, 1.0 / self.settings["rate_hz"], self.engine.clock, timeout_ns, tuple(model), last, used)
-        tick += (stale, out, flags, messages.buffer, messages.starts, messages.copies)
+        tick = (now_ns, 1.0 / self.settings["rate_hz"], self.engine.clock, -self.engine.stale_before(0))
+        tick += ((P, S, nominal, max_step, excitation), last, used, stale, out, flags, *messages.arguments)
         stamps, dt = self._take(items, tick)
         bank.stepped(out)
-        self.last = Tick(now_ns, dt, BankOutputs(out, flags), *stale)
+        self.last = Tick(now_ns, dt, BankOutputs(out, flags), stale[0], stale[1], stale[2])
         return messages.current(), stamps
 
     def _take(self, items, tick=None) -> tuple:
         """Apply items (on_inputs), and with `tick` (compiled_tick.step's arguments from `now`)
         tick after them in the same compiled call: (the stamps, the tick's dt [s] or None)."""
         codes, python = self._codes, raw_inputs.PYTHON
-        meta = np.array([(len(data), codes.get(role, python), t) for role, data, t in items], np.int64).reshape(-1, 3)
+        meta = [x for role, data, t in items for x in (len(data), codes.get(role, python), t)]
+        meta = np.array(meta, np.int64).reshape(-1, 3)
         count = len(items)
         if self._stamps.size < count:
             self._stamps = np.zeros(2 * count, np.int64)
-        stamps, counts = self._stamps, self._counts  # counts: zero between calls
+        stamps = self._stamps
         data = b"".join([data for _, data, _ in items])
         state = self._inputs(stamps)
         k, dt, counted = 0, None, False
@@ -150,8 +149,8 @@ class NodeTick:
             stamp = self._python_path(*items[k], meta[k, 1])
             stamps[k] = -1 if stamp is None else stamp
             k += 1
-        if counted and counts.any():
-            self._take_counts(counts)
+        if counted and self._counts.any():  # counts: zero between calls
+            self._take_counts(self._counts)
         return stamps[:count], dt
 
     def _python_path(self, role: str, data: bytes, receive_ns: int, code: int) -> int | None:

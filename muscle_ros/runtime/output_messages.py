@@ -78,7 +78,9 @@ class OutputMessages:
         self.buffer = np.frombuffer(bytearray(b"".join(pieces)), np.uint8)
         self.starts = np.array(starts, np.int64)
         self.copies = np.array(copies, np.int64).reshape(-1, 2)
+        self.arguments = (self.buffer, self.starts, self.copies)  # write()'s first three arguments
         self._bounds = list(zip(starts, [*starts[1:], at]))
+        self._slices = [(role, slice(a, b)) for role, (a, b) in zip(self.roles, self._bounds)]
         self._view = memoryview(self.buffer)
 
     def encode(self, time_ns: int, out) -> list:
@@ -91,7 +93,7 @@ class OutputMessages:
     def current(self) -> list:
         """[(role, CDR bytes)] of the messages as the buffer holds them (after a write)."""
         view = self._view
-        return [(role, bytes(view[a:b])) for role, (a, b) in zip(self.roles, self._bounds)]
+        return [(role, bytes(view[part])) for role, part in self._slices]
 
     def encode_run(self, times_ns, outs) -> list:
         """encode() of each tick j of a run: stamped times_ns[j], values outs[j]; one list per tick."""

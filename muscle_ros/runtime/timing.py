@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 CAPACITY = 16384  # ticks kept per period (the newest ones): 1.6 s at 10 kHz
+NAN = float("nan")
 SCHEDULING_TOLERANCE = 0.01  # late or preempted ticks (none heavy) up to this fraction of a period's: no warning
 
 
@@ -24,10 +25,12 @@ class TimingStats:
 
     def __init__(self, capacity: int = CAPACITY):
         self.overruns_total = 0
-        self._buffers = np.zeros((4, capacity))
-        self._interval, self._lateness, self._compute, self._cpu = self._buffers
+        self._capacity = capacity
+        # per tick: interval, lateness (NaN: unknown), wall and CPU time [s]; Python lists, whose
+        # item stores cost a tick less than numpy's
+        self._interval, self._lateness, self._compute, self._cpu = ([0.0] * capacity for _ in range(4))
         self._clear()
-        _percentiles(self._compute[:2], (50, 99))  # numpy's first percentile takes ~30 ms: not in a period
+        _percentiles(np.zeros(2), (50, 99))  # numpy's first percentile takes ~30 ms: not in a period
 
     def _clear(self):
         self.ticks = self.slow = self.heavy = self.late = self.overruns = 0
@@ -35,27 +38,27 @@ class TimingStats:
     def record(self, interval_s, lateness_s, compute_s, cpu_s, period_s) -> None:
         """One tick: interval since the previous tick's start (None for the first), lateness of its
         start after its scheduled slot (None when unknown), its callback's wall and CPU time [s]."""
-        i = self.ticks % self._compute.size
-        self._interval[i] = np.nan if interval_s is None else interval_s
-        self._lateness[i] = np.nan if lateness_s is None else lateness_s
+        i = self.ticks % self._capacity
+        self._interval[i] = NAN if interval_s is None else interval_s
+        self._lateness[i] = NAN if lateness_s is None else lateness_s
         self._compute[i] = compute_s
         self._cpu[i] = cpu_s
         self.ticks += 1
         slow = compute_s > period_s
         late = lateness_s is not None and lateness_s > 0.5 * period_s
-        self.slow += slow
-        self.heavy += slow and cpu_s > period_s
-        self.late += late
         if slow or late:
+            self.slow += slow
+            self.heavy += slow and cpu_s > period_s
+            self.late += late
             self.overruns += 1
             self.overruns_total += 1
 
     def take(self, period_s: float) -> dict:
         """Summary of the period (times of its newest `capacity` ticks), then start a new one."""
-        n = min(self.ticks, self._compute.size)
-        interval, lateness = self._interval[:n], self._lateness[:n]
+        n = min(self.ticks, self._capacity)
+        interval, lateness = np.array(self._interval[:n]), np.array(self._lateness[:n])
         interval, lateness = interval[np.isfinite(interval)], lateness[np.isfinite(lateness)]
-        compute = _percentiles(self._compute[:n], (50, 99))
+        compute = _percentiles(np.array(self._compute[:n]), (50, 99))
         lateness_p = _percentiles(lateness, (50, 99))
         interval_p = _percentiles(interval, (50, 99))
         summary = {
@@ -63,7 +66,7 @@ class TimingStats:
             "period_us": period_s * 1e6,
             "compute_p50_us": compute[0] * 1e6,
             "compute_p99_us": compute[1] * 1e6,
-            "cpu_p99_us": _percentiles(self._cpu[:n], (99,))[0] * 1e6,
+            "cpu_p99_us": _percentiles(np.array(self._cpu[:n]), (99,))[0] * 1e6,
             "lateness_p50_ms": lateness_p[0] * 1e3,
             "lateness_p99_ms": lateness_p[1] * 1e3,
             "achieved_rate_hz": 1.0 / interval.mean() if interval.size else 0.0,
