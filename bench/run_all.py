@@ -52,6 +52,7 @@ BENCHMARKS = {
     ),
     "bench_startup.py": ([], ["--repeats", "1"], True),
     "bench_node.py": ([], ["--quick"], True),
+    "bench_node_tick.py": ([], ["--ticks", "1000", "--repeats", "3"], True),
     "bench_emg.py": ([], ["--calls", "2000"], True),
     "bench_emg_node.py": ([], ["--duration", "5"], True),
     "bag_data_rate.py": ([], ["--muscles", "1,10", "--duration", "1"], True),
