@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 
 CAPACITY = 16384  # ticks kept per period (the newest ones): 1.6 s at 10 kHz
-NAN = float("nan")
 SCHEDULING_TOLERANCE = 0.01  # late or preempted ticks (none heavy) up to this fraction of a period's: no warning
 
 
@@ -26,11 +25,9 @@ class TimingStats:
     def __init__(self, capacity: int = CAPACITY):
         self.overruns_total = 0
         self._capacity = capacity
-        # per tick: interval, lateness (NaN: unknown), wall and CPU time [s]; Python lists, whose
-        # item stores cost a tick less than numpy's
-        self._interval, self._lateness, self._compute, self._cpu = ([0.0] * capacity for _ in range(4))
+        self._columns = np.zeros((4, capacity))  # per tick: interval, lateness (NaN: unknown), wall and CPU time [s]
+        self._interval, self._lateness, self._compute, self._cpu = self._columns
         self._clear()
-        _percentiles(np.zeros(2), (50, 99))  # numpy's first percentile takes ~30 ms: not in a period
 
     def _clear(self):
         self.ticks = self.slow = self.heavy = self.late = self.overruns = 0
@@ -39,8 +36,8 @@ class TimingStats:
         """One tick: interval since the previous tick's start (None for the first), lateness of its
         start after its scheduled slot (None when unknown), its callback's wall and CPU time [s]."""
         i = self.ticks % self._capacity
-        self._interval[i] = NAN if interval_s is None else interval_s
-        self._lateness[i] = NAN if lateness_s is None else lateness_s
+        self._interval[i] = np.nan if interval_s is None else interval_s
+        self._lateness[i] = np.nan if lateness_s is None else lateness_s
         self._compute[i] = compute_s
         self._cpu[i] = cpu_s
         self.ticks += 1
@@ -56,22 +53,20 @@ class TimingStats:
     def take(self, period_s: float) -> dict:
         """Summary of the period (times of its newest `capacity` ticks), then start a new one."""
         n = min(self.ticks, self._capacity)
-        interval, lateness = np.array(self._interval[:n]), np.array(self._lateness[:n])
-        interval, lateness = interval[np.isfinite(interval)], lateness[np.isfinite(lateness)]
-        compute = _percentiles(np.array(self._compute[:n]), (50, 99))
-        lateness_p = _percentiles(lateness, (50, 99))
-        interval_p = _percentiles(interval, (50, 99))
+        columns = self._columns[:, :n]
+        interval, lateness, compute, cpu = (percentiles(column, (50, 99)) for column in columns)
+        intervals = columns[0][np.isfinite(columns[0])]
         summary = {
             "ticks": self.ticks,
             "period_us": period_s * 1e6,
             "compute_p50_us": compute[0] * 1e6,
             "compute_p99_us": compute[1] * 1e6,
-            "cpu_p99_us": _percentiles(np.array(self._cpu[:n]), (99,))[0] * 1e6,
-            "lateness_p50_ms": lateness_p[0] * 1e3,
-            "lateness_p99_ms": lateness_p[1] * 1e3,
-            "achieved_rate_hz": 1.0 / interval.mean() if interval.size else 0.0,
-            "interval_p50_ms": interval_p[0] * 1e3,
-            "interval_p99_ms": interval_p[1] * 1e3,
+            "cpu_p99_us": cpu[1] * 1e6,
+            "lateness_p50_ms": lateness[0] * 1e3,
+            "lateness_p99_ms": lateness[1] * 1e3,
+            "achieved_rate_hz": 1.0 / intervals.mean() if intervals.size else 0.0,
+            "interval_p50_ms": interval[0] * 1e3,
+            "interval_p99_ms": interval[1] * 1e3,
             "slow_ticks": self.slow,
             "heavy_ticks": self.heavy,
             "late_ticks": self.late,
@@ -82,9 +77,14 @@ class TimingStats:
         return summary
 
 
-def _percentiles(values, q) -> list:
-    """The q-th percentiles of `values` (zeros when empty)."""
-    return np.percentile(values, q).tolist() if values.size else [0.0] * len(q)
+def percentiles(values, q) -> list:
+    """The q-th percentiles of the finite `values` (zeros when there are none), interpolated
+    linearly between the closest ranks as numpy.percentile does, at a fifth of its cost: the
+    diagnostics callback runs between two ticks."""
+    ordered = np.sort(values[np.isfinite(values)])
+    if not ordered.size:
+        return [0.0] * len(q)
+    return np.interp(np.asarray(q, float) * ((ordered.size - 1) / 100), np.arange(ordered.size), ordered).tolist()
 
 
 def diagnose(summary: dict, sim_time: bool = False) -> tuple[bool, str]:

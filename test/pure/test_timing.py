@@ -4,7 +4,7 @@ summarised apart, and the diagnosis says which of the two made the overruns."""
 import numpy as np
 import pytest
 
-from muscle_ros.runtime.timing import TimingStats, diagnose
+from muscle_ros.runtime.timing import TimingStats, diagnose, percentiles
 
 PERIOD = 1e-3  # [s]
 
@@ -73,3 +73,15 @@ def test_periods_are_apart_and_the_ring_keeps_the_newest():
     assert s["compute_p50_us"] == s["compute_p99_us"] == 100.0  # the newest 100 ticks
     assert s["lateness_p99_ms"] == 0.0  # no lateness known
     assert np.isfinite(list(s.values())).all()
+
+
+def testpercentiles_are_numpys_of_the_finite_values():
+    """The summary's percentiles: numpy.percentile's (linear between the closest ranks) of the
+    finite values; none finite gives zeros."""
+    rng = np.random.default_rng(3)
+    for size in (1, 2, 7, 1000):
+        values = rng.exponential(1e-4, size)
+        with_unknown = np.concatenate([values, [np.nan, np.nan]])
+        expected = np.percentile(values, (50, 99))
+        assert percentiles(with_unknown, (50, 99)) == pytest.approx(expected, rel=1e-12, abs=0)
+    assert percentiles(np.array([np.nan]), (50, 99)) == [0.0, 0.0]
