@@ -22,6 +22,9 @@ from sensor_msgs.msg import JointState
 
 _domains = itertools.count((os.getpid() * 7) % 100)
 LOCK_DIR = Path(tempfile.gettempdir()) / "muscle_ros_test_domains"
+# How long a node may take to connect: its first start after any change of the package compiles its
+# code (numba's cache is keyed by the package's sources), tens of seconds on a slow machine.
+STARTUP_S = 120.0
 
 
 def claim_domain():
@@ -162,6 +165,7 @@ class Driver:
             lambda: (
                 self.pub_drive.get_subscription_count() > 0 and self.pub_len.get_subscription_count() > 0 and outputs()
             ),
+            timeout_s=STARTUP_S,
             what="the node's topics",
         )
 

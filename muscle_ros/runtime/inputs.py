@@ -48,7 +48,7 @@ class PendingInputs:
         return len(self._items)
 
     def take(self) -> list:
-        """Every pending message as (role, data, receive_ns), in arrival order; the lists are emptied."""
+        """Every pending message as (role, data, receive_ns), in arrival order; none is pending after."""
         taken = self._items
         if taken:
             self._items = []

@@ -187,7 +187,7 @@ def test_set_parameters_accepted_rejected_and_atomic(ros):
 
 
 def test_reset_service(ros):
-    ros.start_node(write_params(ros.tmp_path / "p.yaml", ELASTIC))
+    ros.start_node(write_params(ros.tmp_path / "p.yaml", ELASTIC, input_timeout=FRESH))  # a stale drive resets to 0
     d = Driver(ros)
     d.wait_connected()
     cli = ros.node.create_client(Trigger, "/muscle_node/reset")
