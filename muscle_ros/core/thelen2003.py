@@ -53,7 +53,8 @@ def derived(p):
     inv_af = 1.0 / p["af"]
     k2 = (2.0 + 2.0 * inv_af) / (p["flen"] - 1.0)
     passive_rate = p["kshape_passive"] / p["fmax_muscle_strain"]
-    passive_scale = 1.0 / (np.exp(p["kshape_passive"]) - 1.0)  # 0 where exp overflows
+    with np.errstate(over="ignore"):  # a shape so steep that exp overflows: scale 0
+        passive_scale = 1.0 / (np.exp(p["kshape_passive"]) - 1.0)
     return {
         "inv_kshape_active": 1.0 / p["kshape_active"],
         "passive_rate": passive_rate,
