@@ -89,6 +89,12 @@ def muscles(n: int, seed: int = 0) -> dict:
     return out
 
 
+def lengths(ms: dict) -> list:
+    """The inputs' L^MT [m] of muscles(): the probe's 1 m (its first message's is 1 + 1e-6), each
+    3b muscle's L_s stretched 2 % plus L_o."""
+    return [1.0] + [m["tendon_slack_length"] * 1.02 + m["optimal_fiber_length"] for m in list(ms.values())[1:]]
+
+
 def start(cmd, env, **kw):
     return subprocess.Popen(["timeout", "-k", "5", "900", *cmd], env=env, **kw)
 
@@ -111,7 +117,7 @@ def run(
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     ms = muscles(n)
     names = list(ms)
-    lmt = [1.0] + [ms[m]["tendon_slack_length"] * 1.02 + ms[m]["optimal_fiber_length"] for m in names[1:]]
+    lmt = lengths(ms)
     tmp = Path(tempfile.mkdtemp())
     params = tmp / "params.yaml"
     node_params = {

@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from bench_node import muscles  # noqa: E402  (bench/ is the script's directory)
+from bench_node import lengths, muscles  # noqa: E402  (bench/ is the script's directory)
 
 from muscle_ros.bag import cdr  # noqa: E402
 from muscle_ros.core import kernel  # noqa: E402
@@ -59,14 +59,14 @@ def measure(n: int, ticks: int, repeats: int) -> dict:
     settings.update(rate_hz=1000.0, input_timeout=1.0)
     engine = Engine.from_settings({m: validate_muscle(m, p) for m, p in given.items()}, settings)
     node_tick = NodeTick(engine, settings)
-    lmt = [1.0] + [given[m]["tendon_slack_length"] * 1.02 + given[m]["optimal_fiber_length"] for m in names[1:]]
+    lmt = lengths(given)
     drive = cdr.encode_joint_state(0, 1, "", names, [0.5] * len(names), [], [])
-    lengths = cdr.encode_joint_state(0, 1, "", names, lmt, [0.0] * len(names), [])
+    lengths_message = cdr.encode_joint_state(0, 1, "", names, lmt, [0.0] * len(names), [])
     now = [1_000_000_000]
 
     def tick():
         now[0] += 1_000_000
-        items = [(settings["input_mode"], drive, now[0] - 1000), ("musculotendon_state", lengths, now[0] - 900)]
+        items = [(settings["input_mode"], drive, now[0] - 1000), ("musculotendon_state", lengths_message, now[0] - 900)]
         node_tick.step(items, now[0])
 
     timed = _TimedCall(compiled_tick.step)
