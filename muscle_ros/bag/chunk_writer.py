@@ -9,13 +9,16 @@ checks it), but faster:
 - :meth:`ChunkWriter.add_messages` does the same for a list of messages, splitting it into chunks
   where the per-message path would; a chunk's records are kept as a list of byte strings and
   joined once when it is finished;
+- :meth:`ChunkWriter.add_packed` takes many messages as arrays (their heads' fields, their data as
+  slices of a few buffers) and packs each chunk's records in one compiled call (records.pack);
 - a finished chunk's Message Index records are packed with one ``struct`` call per channel (the
   library writes two fields at a time), and its Chunk record is written straight to the stream;
 - ``background=True`` compresses each finished chunk (and computes its CRC) on a worker thread while
-  the caller fills the next one: zstd, lz4 and zlib's CRC release the GIL, so this overlaps with the
-  caller's work on a second core.  Records reach the stream in the order they were made: the chunk is
-  written when the next one is finished, or before any other record (metadata, summary, ``flush``).
-  While a compressed chunk waits, ``stream.tell()`` lags behind what was handed in.
+  the caller fills the next ones: zstd, lz4 and zlib's CRC release the GIL, so this overlaps with the
+  caller's work on a second core.  Records reach the stream in the order they were made: a chunk is
+  written once it is compressed and a later one is finished (the caller waits only when IN_FLIGHT
+  chunks are still being compressed), or before any other record (metadata, summary, ``flush``).
+  While compressed chunks wait, ``stream.tell()`` lags behind what was handed in.
 
 ``compression_level`` is zstd's level (``None``: the library's, 3); lz4 keeps its default.
 
@@ -25,15 +28,19 @@ attribute it uses, or chunking is off, it is the plain Writer (``fast`` is then 
 
 from __future__ import annotations
 
+import collections
 import struct
 import zlib
 from concurrent.futures import ThreadPoolExecutor
 
 import lz4.frame
+import numpy as np
 import zstandard
 from mcap.opcode import Opcode
 from mcap.records import ChunkIndex
 from mcap.writer import CompressionType, IndexType, Writer
+
+from . import records
 
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _MESSAGE_OPCODE = Opcode.MESSAGE
@@ -42,6 +49,7 @@ _MESSAGE_HEAD = 9 + _MESSAGE_FIXED  # opcode, record length and those fields
 _MESSAGE_INDEX_OPCODE = Opcode.MESSAGE_INDEX
 _CHUNK_OPCODE = Opcode.CHUNK
 _CHUNK_HEAD = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, crc, compression length
+IN_FLIGHT = 2  # finished chunks compressed (or waiting to be) on the worker thread at a time
 _LIBRARY_ZSTD_LEVEL = 3  # zstandard.compress's default, which the library calls
 _PRIVATE = (
     "_Writer__statistics",
@@ -72,7 +80,7 @@ class ChunkWriter(Writer):
         self._indices: dict[int, list] = {}  # channel id -> [log time, offset, ...] of the open chunk
         self._parts: list = []  # the open chunk's Message records after the builder's (header, data, ...)
         self._size = 0  # their bytes
-        self._pending = None  # (chunk fields, future of (compressed data, crc)) not yet on the stream
+        self._pending = collections.deque()  # (chunk fields, future of (compressed data, crc)) not yet on the stream
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="mcap-compress") if background and self.fast else None
         level = _LIBRARY_ZSTD_LEVEL if compression_level is None else compression_level
         self._zstd = zstandard.ZstdCompressor(level=level)
@@ -123,6 +131,48 @@ class ChunkWriter(Writer):
                 low = None
         if count:
             self._added(count, position - first, low, high)
+
+    def add_packed(self, channel, sequence, log_time, publish_time, sources, source, start, end) -> None:
+        """``add_message`` for each message i, in order, given as arrays (its head's fields; its data
+        sources[source[i]][start[i]:end[i]], sources being uint8 arrays): each chunk's records packed
+        by one compiled call (records.pack), with no Python step per message."""
+        channel, log_time = np.asarray(channel, np.int64), np.asarray(log_time, np.int64)
+        start, end = np.asarray(start, np.int64), np.asarray(end, np.int64)
+        if not self.fast:
+            for i in range(len(channel)):
+                data = bytes(sources[source[i]][start[i] : end[i]])
+                super().add_message(int(channel[i]), int(log_time[i]), data, int(publish_time[i]), int(sequence[i]))
+            return
+        ends = np.cumsum(end - start + records.HEAD_SIZE)  # each record's end from the first's start
+        first = 0
+        while first < len(channel):
+            position = self._Writer__chunk_builder.record_writer.count + self._size
+            before = int(ends[first - 1]) if first else 0
+            last = max(first, int(np.searchsorted(ends, self._Writer__chunk_size - position + before, side="right")))
+            full = last < len(channel)  # record `last` makes the chunk reach its size: the chunk ends there
+            group = slice(first, last + 1 if full else len(channel))
+            data, offsets = records.pack(
+                channel[group], sequence[group], log_time[group], publish_time[group],
+                sources, source[group], start[group], end[group],
+            )  # fmt: skip
+            self._index(channel[group], log_time[group], offsets + position)
+            self._parts.append(data)
+            logs = log_time[group]
+            self._added(len(offsets), len(data), int(logs.min()), int(logs.max()))
+            if full:
+                self._Writer__finalize_chunk()
+            first = group.stop
+
+    def _index(self, channel, log_time, offsets) -> None:
+        """Count messages of `channel` and add their (log time, offset in the chunk) to its index."""
+        order = np.argsort(channel, kind="stable")
+        unique, first, count = np.unique(channel[order], return_index=True, return_counts=True)
+        entries = np.column_stack((log_time[order], offsets[order])).ravel().tolist()
+        counts, indices = self._Writer__statistics.channel_message_counts, self._indices
+        for k in np.argsort(order[first]).tolist():  # channels in order of appearance, as the library's index
+            c, a, n = int(unique[k]), int(first[k]), int(count[k])
+            counts[c] += n
+            indices.setdefault(c, []).extend(entries[2 * a : 2 * (a + n)])
 
     def _added(self, count: int, size: int, low: int, high: int) -> None:
         """Count messages packed into the chunk (``size`` bytes, log times ``low`` to ``high``)."""
@@ -190,20 +240,19 @@ class ChunkWriter(Writer):
         if self._pool is None:
             self._write_chunk(fields, self._compress(fields[0]))
             return
-        future = self._pool.submit(self._compress, fields[0])
-        self._complete()
-        self._pending = (fields, future)
+        pending = self._pending
+        pending.append((fields, self._pool.submit(self._compress, fields[0])))
+        while pending and (len(pending) > IN_FLIGHT or pending[0][1].done()):
+            self._write_next()
 
-    def _complete(self) -> None:
-        """Write the chunk waiting for its compression, if any."""
-        if self._pending is not None:
-            fields, future = self._pending
-            self._pending = None
-            self._write_chunk(fields, future.result())
+    def _write_next(self) -> None:
+        """Write the oldest chunk waiting for its compression (waiting for it)."""
+        fields, future = self._pending.popleft()
+        self._write_chunk(fields, future.result())
 
-    def _Writer__flush(self) -> None:  # the library's private method: every other record waits for the chunk
-        if self._pending is not None:
-            self._complete()
+    def _Writer__flush(self) -> None:  # the library's private method: every other record waits for the chunks
+        while self._pending:
+            self._write_next()
         Writer._Writer__flush(self)
 
     def _write_chunk(self, fields, compressed: tuple[bytes, int]) -> None:
@@ -230,15 +279,15 @@ class ChunkWriter(Writer):
         )
         if self._Writer__index_types & IndexType.MESSAGE:
             offset = chunk_start + 9 + length
-            records = []
+            index_records = []
             for channel_id, entries in indices.items():
                 index.message_index_offsets[channel_id] = offset
                 size = 8 * len(entries)
-                records.append(
+                index_records.append(
                     struct.pack(f"<BQHI{len(entries)}Q", _MESSAGE_INDEX_OPCODE, 6 + size, channel_id, size, *entries)
                 )
                 offset += 15 + size
-            stream.write(b"".join(records))
+            stream.write(b"".join(index_records))
             index.message_index_length = offset - (chunk_start + 9 + length)
         self._Writer__chunk_indices.append(index)
 
@@ -254,4 +303,4 @@ class ChunkWriter(Writer):
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
-            self._pending = None
+            self._pending.clear()

@@ -20,12 +20,10 @@ import numpy as np
 import zstandard
 from mcap.opcode import Opcode
 
+from .records import HEAD, HEAD_SIZE
+
 _CHUNK_FIXED = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, crc, compression length
 _RECORD_HEAD = struct.Struct("<BQ")
-_HEADER = np.dtype(
-    [("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"), ("log", "<u8"), ("publish", "<u8")]
-)  # a Message record's head (31 bytes, packed)
-_HEADER_SIZE = _HEADER.itemsize
 _INDEX_HEAD = struct.Struct("<BQHI")  # a Message Index record: opcode, length, channel id, records length
 
 
@@ -237,13 +235,13 @@ def chunk_messages(records: bytes, index, message_indexes: bytes | None, codes: 
     else:
         offsets = _walked_offsets(records, codes)
     count = len(offsets)
-    if count and int(offsets[-1]) + _HEADER_SIZE > len(records):
+    if count and int(offsets[-1]) + HEAD_SIZE > len(records):
         raise ValueError("a message index entry points past the end of its chunk")
     raw = np.frombuffer(records, np.uint8)
-    heads = raw[offsets.astype(np.intp)[:, None] + np.arange(_HEADER_SIZE)].view(_HEADER).reshape(count)
+    heads = raw[offsets.astype(np.intp)[:, None] + np.arange(HEAD_SIZE)].view(HEAD).reshape(count)
     if count and not (heads["opcode"] == Opcode.MESSAGE).all():
         raise ValueError("a message index entry does not point at a message")
-    start = offsets.astype(np.int64) + _HEADER_SIZE
+    start = offsets.astype(np.int64) + HEAD_SIZE
     end = offsets.astype(np.int64) + 9 + heads["length"].astype(np.int64)
     if count and (end.max() > len(records) or (end < start).any()):
         raise ValueError("a message runs past the end of its chunk")

@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import numpy as np
 import yaml
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, IndexType, Writer
 
@@ -276,6 +277,30 @@ class BagWriter:
         info.count += len(rows)
         info.start, info.end = self._mcap.message_span  # the file's (first, last) log time
 
+    def write_packed(self, topics, topic, log_time_ns, publish_time_ns, sequence, sources, source, start, end) -> None:
+        """:meth:`write` of each message i, given as arrays: topic topics[topic[i]], log and publish
+        time, sequence, and CDR bytes sources[source[i]][start[i]:end[i]] (sources: uint8 arrays).
+        The same file, byte for byte, with no Python step per message (ChunkWriter.add_packed). An
+        unknown topic raises ``KeyError`` before any of them is written."""
+        unknown = [t for t in topics if t not in self._topics]
+        if unknown:
+            raise KeyError(f"unknown topic {unknown[0]!r}: call add_topic first")
+        topic = np.asarray(topic, np.int64)
+        if not len(topic):
+            return
+        if self._max_duration_ns or self.max_file_size or not hasattr(self._mcap, "add_packed"):
+            for i in range(len(topic)):
+                data = bytes(sources[source[i]][start[i] : end[i]])
+                self.write(topics[topic[i]], data, int(log_time_ns[i]), int(publish_time_ns[i]), int(sequence[i]))
+            return
+        channels = np.array([self._channels[t] for t in topics], np.int64)
+        self._mcap.add_packed(channels[topic], sequence, log_time_ns, publish_time_ns, sources, source, start, end)
+        for name, count in zip(topics, np.bincount(topic, minlength=len(topics)).tolist()):
+            self._topics[name].count += count
+        info = self._files[-1]
+        info.count += len(topic)
+        info.start, info.end = self._mcap.message_span
+
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
         """Write an MCAP Metadata record (e.g. the node's parameter set) to the current file and
         to every split file after it."""
@@ -404,6 +429,11 @@ class BufferedWriter:
         rows += messages
         if len(rows) >= self.size:
             self.flush_rows()
+
+    def write_packed(self, *args) -> None:
+        """:meth:`BagWriter.write_packed`, after what was collected."""
+        self.flush_rows()
+        self.writer.write_packed(*args)
 
     def flush_rows(self) -> None:
         """Write what was collected."""

@@ -1,4 +1,4 @@
-"""BagWriter.write_many writes the files write per message does, byte for byte (with and without
+"""BagWriter.write_many and write_packed write the files write per message does, byte for byte (with and without
 splitting, with chunks compressed inline or on a worker thread)."""
 
 from pathlib import Path
@@ -23,14 +23,36 @@ def _messages():
     return out
 
 
-def _bag(path: Path, batch: int, **options) -> dict:
+def _write_packed(writer, messages) -> None:
+    """write_packed of write()'s messages: their bytes in one buffer, their defaults filled in."""
+    topics = ["/c", "/a", "/b"]
+    counts = {t: writer._topics[t].count for t in topics}
+    topic, log, publish, sequence, start, end = [], [], [], [], [], []
+    buffer = bytearray()
+    for name, data, log_time, publish_time, seq in messages:
+        topic.append(topics.index(name))
+        log.append(log_time)
+        publish.append(log_time if publish_time is None else publish_time)
+        sequence.append(counts[name] if seq is None else seq)
+        counts[name] += 1
+        start.append(len(buffer))
+        buffer += data
+        end.append(len(buffer))
+    arrays = (np.array(a, np.int64) for a in (topic, log, publish, sequence))
+    source = np.zeros(len(messages), np.int64)
+    writer.write_packed(topics, *arrays, [np.frombuffer(bytes(buffer), np.uint8)], source, start, end)
+
+
+def _bag(path: Path, batch: int, packed: bool = False, **options) -> dict:
     messages = _messages()
     with BagWriter(path, chunk_size=1 << 14, **options) as writer:
         for topic in ("/a", "/b", "/c"):
             writer.add_topic(topic, JOINT_STATE)
         writer.add_metadata("params", {"n": "3"})
         for start in range(0, len(messages), batch or 1):
-            if batch:
+            if batch and packed:
+                _write_packed(writer, messages[start : start + batch])
+            elif batch:
                 writer.write_many(messages[start : start + batch])
             else:
                 writer.write(*messages[start])
@@ -63,11 +85,23 @@ def test_write_many_writes_the_bytes_of_write(tmp_path, options):
         assert len([name for name in expected if name.endswith(".mcap")]) >= 3
 
 
+@pytest.mark.parametrize("options", OPTIONS, ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()) or "default")
+def test_write_packed_writes_the_bytes_of_write(tmp_path, options):
+    """Messages given as arrays (write_packed): the same files, split or not, the counts in metadata.yaml too."""
+    expected = _bag(tmp_path / "one" / "bag", 0, **{k: v for k, v in options.items() if k != "background"})
+    for batch in (1, 8, 500):
+        assert _bag(tmp_path / f"packed{batch}" / "bag", batch, packed=True, **options) == expected
+
+
 def test_write_many_refuses_an_unknown_topic_before_writing(tmp_path):
     writer = BagWriter(tmp_path / "bag")
     writer.add_topic("/a", JOINT_STATE)
     with pytest.raises(KeyError, match="/b"):
         writer.write_many([("/a", b"x", 1, None, None), ("/b", b"y", 2, None, None)])
+    with pytest.raises(KeyError, match="/b"):
+        writer.write_packed(
+            ["/a", "/b"], [0, 1], [1, 2], [1, 2], [0, 0], [np.zeros(2, np.uint8)], [0, 0], [0, 1], [1, 2]
+        )
     writer.write_many([("/a", b"x", 3, None, None)])
     writer.close()
     with BagReader(tmp_path / "bag") as reader:

@@ -24,9 +24,25 @@ def _messages():
     return out
 
 
-def _write(writer_class, compression, batch: int = 0, **kw) -> bytes:
+def _add_packed(writer, messages) -> None:
+    """add_packed of (channel, log, data, publish, sequence) messages, their data split over two buffers."""
+    sources = [bytearray(), bytearray()]
+    source, start, end = [], [], []
+    for i, (_, _, data, _, _) in enumerate(messages):
+        buffer = sources[i % 3 == 0]
+        buffer += b"x" * (i % 5)  # gaps between the slices
+        source.append(int(i % 3 == 0))
+        start.append(len(buffer))
+        buffer += data
+        end.append(len(buffer))
+    channel, log, publish, sequence = (np.array([m[k] for m in messages], np.int64) for k in (0, 1, 3, 4))
+    arrays = [np.frombuffer(bytes(b), np.uint8) for b in sources]
+    writer.add_packed(channel, sequence, log, publish, arrays, np.array(source), np.array(start), np.array(end))
+
+
+def _write(writer_class, compression, batch: int = 0, packed: bool = False, **kw) -> bytes:
     """Two channels, a metadata record between chunks, a flush, several chunks; messages one by one
-    (batch 0) or in lists of `batch`."""
+    (batch 0) or in lists of `batch`, as lists or (packed) as arrays."""
     stream = io.BytesIO()
     w = writer_class(
         stream,
@@ -43,7 +59,7 @@ def _write(writer_class, compression, batch: int = 0, **kw) -> bytes:
     for i, piece in enumerate(pieces):
         if batch:
             for start in range(0, len(piece), batch):
-                w.add_messages(piece[start : start + batch])
+                (_add_packed if packed else ChunkWriter.add_messages)(w, piece[start : start + batch])
         else:
             for message in piece:
                 w.add_message(*message)
@@ -74,6 +90,17 @@ def test_lists_of_messages_and_background_compression_write_the_same_bytes(compr
     expected = _write(Writer, compression)
     assert _write(ChunkWriter, compression, batch) == expected
     assert _write(ChunkWriter, compression, batch, background=True) == expected
+
+
+@pytest.mark.parametrize("batch", (1, 7, 64, 1000))
+@pytest.mark.parametrize("compression", COMPRESSIONS, ids=lambda c: c.name)
+def test_messages_packed_from_arrays_write_the_same_bytes(compression, batch):
+    """add_packed (heads as arrays, data as slices of two buffers) in groups of any length: the
+    library's bytes, chunks split where its per-message path splits them (4 kB chunks of 0-300 byte
+    messages: a group of 64 or 1000 spans several)."""
+    expected = _write(Writer, compression)
+    assert _write(ChunkWriter, compression, batch, packed=True) == expected
+    assert _write(ChunkWriter, compression, batch, packed=True, background=True) == expected
 
 
 def test_compression_level_is_zstds():

@@ -11,8 +11,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "muscle_ros"
 # Each folder's layer: a module may import its own folder and the layers below its own. bag/ is
-# MCAP and rosbag2 I/O only: it imports nothing else of the package, and the layers from
-# calibration/distributed up may use it.
+# MCAP and rosbag2 I/O only: it imports nothing else of the package but jit (how the package
+# compiles), and the layers from calibration/distributed up may use it.
 LAYERS = {
     "jit": 0,
     "times": 0,
@@ -106,7 +106,7 @@ def test_imports_point_down_the_layers():
             if there in ("", here):  # the package's empty __init__, or the same folder
                 continue
             allowed = there in PURE if here in PURE else LAYERS[there] < LAYERS[here]
-            if here == "bag" or not allowed:
+            if (here == "bag" and there != "jit") or not allowed:
                 wrong.add((name, target))
     assert wrong - _pending("layer") == set()
 
