@@ -185,6 +185,7 @@ def timed_parts(bag: Path, params: Path, out: Path) -> tuple[float, dict]:
         timers.wrap(NodeTick, "run", "decode + apply inputs, model (NodeTick.run: one compiled call a batch)")
         timers.wrap(NodeTick, "encode_run", "build + encode outputs (one compiled call a batch)")
         timers.wrap(BagWriter, "write_many", "write output bag (pack records)")
+        timers.wrap(BagWriter, "write_packed", "write output bag (pack records)")
         timers.wrap(BagWriter, "close", "write output bag (pack records)")
         timers.wrap(ChunkWriter, "_compress", SECOND)
         timers.wrap(chunks, "read_chunk", SECOND_READ)

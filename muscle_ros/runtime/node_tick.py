@@ -12,7 +12,7 @@ from muscle_ros.bag import cdr
 from muscle_ros.core.bank import MAX_SPEED, BankOutputs
 from muscle_ros.runtime import compiled_tick, input_rules, joint_space, raw_inputs
 from muscle_ros.runtime.engine import Tick
-from muscle_ros.runtime.output_messages import OutputMessages
+from muscle_ros.runtime.output_messages import EncodedRun, OutputMessages
 from muscle_ros.runtime.outputs import (
     geometry_arrays,
     geometry_outputs,
@@ -290,8 +290,8 @@ class NodeTick:
             messages += tracking_outputs(now_ns, self.engine, details)
         return messages
 
-    def encode_run(self, tick_times, outputs) -> list:
-        """tick()'s messages of each tick of a run (run()'s outputs), one list per tick."""
+    def encode_run(self, tick_times, outputs) -> EncodedRun:
+        """tick()'s messages of each tick of a run (run()'s outputs)."""
         return self._messages().encode_run(tick_times, outputs)
 
     def _messages(self) -> OutputMessages:

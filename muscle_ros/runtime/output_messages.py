@@ -95,18 +95,37 @@ class OutputMessages:
         view = self._view
         return [(role, bytes(view[part])) for role, part in self._slices]
 
-    def encode_run(self, times_ns, outs) -> list:
-        """encode() of each tick j of a run: stamped times_ns[j], values outs[j]; one list per tick."""
+    def encode_run(self, times_ns, outs) -> "EncodedRun":
+        """encode() of each tick j of a run: stamped times_ns[j], values outs[j]."""
         secs, nsecs = np.divmod(np.asarray(times_ns, np.int64), 1_000_000_000)
         buffers = np.tile(self.buffer, (len(outs), 1))
         write_run(buffers, self.starts, self.copies, secs, nsecs, outs)
-        view, size = memoryview(buffers.reshape(-1)), self.buffer.size
-        bounds = list(zip(self.roles, self._bounds))
-        return [
-            [(role, bytes(view[at + a : at + b])) for role, (a, b) in bounds] for at in range(0, size * len(outs), size)
-        ]
+        return EncodedRun(buffers, self.roles, self._bounds)
 
     def warm_up(self, out) -> None:
         """Compile (or load from numba's cache) write() and write_run() for `out`'s type."""
         self.encode(0, out)
         self.encode_run([0], out[np.newaxis])
+
+
+class EncodedRun:
+    """The output messages of a run's ticks: tick j's in row j of `buffer` (ticks x bytes), message
+    `roles[r]` at bytes bounds[r] = (start, end) of its row."""
+
+    def __init__(self, buffer: np.ndarray, roles: list, bounds):
+        self.buffer = buffer
+        self.roles = roles
+        self.bounds = np.array(bounds, np.int64).reshape(-1, 2)
+
+    def __len__(self) -> int:
+        return self.buffer.shape[0]
+
+    def messages(self, j: int) -> list:
+        """[(role, CDR bytes)] of tick j, as encode() returns them."""
+        row = memoryview(self.buffer[j])
+        return [(role, bytes(row[a:b])) for role, (a, b) in zip(self.roles, self.bounds.tolist())]
+
+    def slices(self, tick, role) -> tuple[np.ndarray, np.ndarray]:
+        """(start, end) in buffer.reshape(-1) of the messages of roles[role[i]] of ticks tick[i]."""
+        at = np.asarray(tick, np.int64) * self.buffer.shape[1]
+        return at + self.bounds[role, 0], at + self.bounds[role, 1]

@@ -30,7 +30,6 @@ parameters, topics or output), 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
 import sys
 import time
@@ -51,12 +50,14 @@ from muscle_ros.bag.recording import (
     recording_metadata,
     topic_types,
 )
+from muscle_ros.bag.records import equal_slices
 from muscle_ros.bag.writer import BagWriter, BufferedWriter
 from muscle_ros.core import ParameterError
 from muscle_ros.core.bank import BankOutputs
 from muscle_ros.runtime.engine import Engine
 from muscle_ros.runtime.node_parameters import apply_changes
 from muscle_ros.runtime.node_tick import COORDINATE_ROLES, NodeTick
+from muscle_ros.runtime.output_messages import EncodedRun
 from muscle_ros.runtime.outputs import output_arrays, parameter_snapshot
 from muscle_ros.runtime.params_file import (  # noqa: F401 (read_parameters: also the replay's API)
     NodeParameters,
@@ -201,7 +202,7 @@ class Verifier:
         if replayed is not None and replayed == recorded:
             # the replayed message, encoded as the node encodes it, is the recorded one byte for byte:
             # every value equal (decoding and comparing each field costs several times more)
-            self.values += self._value_count(topic, replayed)
+            self.values += self.value_count(topic, replayed)
             return None
         where = f"topic {topic} at t = {t * 1e-9:.6f} s ({(t - self.start_ns) * 1e-9:.6f} s into the bag)"
         if replayed is None:
@@ -229,7 +230,7 @@ class Verifier:
                 )
             self.max_error = max(self.max_error, float(err[i]))
 
-    def _value_count(self, topic: str, data: bytes) -> int:
+    def value_count(self, topic: str, data: bytes) -> int:
         """Values in a JointState message of `topic` (its names are fixed, so its size sets them)."""
         key = (topic, len(data))
         count = self._counts.get(key)
@@ -271,13 +272,14 @@ class Replayer:
         self.topics = topics
         self.writer = writer
         self.ticks = 0
-        self._sequence = itertools.count()
+        self._sequence = 0  # of the next message written
         self._inputs = []  # (role, data, receive time [ns]) received since the last tick or control event
         self.on_tick = None  # callable(now_ns, {role: arrays}) called after every tick, or None
 
     def _write(self, role, data, log_time_ns, publish_time_ns=None):
         if self.writer is not None:
-            self.writer.write(self.topics[role], data, log_time_ns, publish_time_ns, next(self._sequence))
+            self.writer.write(self.topics[role], data, log_time_ns, publish_time_ns, self._sequence)
+            self._sequence += 1
 
     def on_input(self, role: str, message) -> None:
         """An input message, received at its log time (written with its recorded publish time);
@@ -320,22 +322,26 @@ class Replayer:
         self.ticks += 1
         if self.writer is not None:
             topics, sequence = self.topics, self._sequence
-            self.writer.write_many([(topics[role], data, now_ns, None, next(sequence)) for role, data in messages])
+            self.writer.write_many(
+                [(topics[role], data, now_ns, None, sequence + i) for i, (role, data) in enumerate(messages)]
+            )
+            self._sequence += len(messages)
         if self.on_tick is not None:
             self.on_tick(now_ns, self.node_tick.arrays())
         return messages
 
-    def replay(self, batch, topic_roles: list, events, tick_times) -> list:
+    def replay(self, batch, topic_roles: list, events, tick_times) -> EncodedRun | None:
         """Input messages of a bag batch and ticks, in order: events[e] >= 0 is the batch's message
         k = events[e] (an input of role topic_roles[batch.topic[k]]), events[e] < 0 the tick
         ~events[e] at tick_times[~events[e]] [ns]. What on_input() and tick() do for each, in one
-        compiled run when the engine allows it (NodeTick.run). Returns each tick's messages."""
+        compiled run when the engine allows it (NodeTick.run): then returns the ticks' messages
+        (else None, the messages replayed one at a time)."""
         if not self.node_tick.runs:
             return self._replay_each(batch, topic_roles, events, tick_times)
         self.apply_inputs()
-        buffer = batch.buffer
+        buffer = np.frombuffer(batch.buffer, np.uint8)
         outputs, flags = self.node_tick.run(
-            np.frombuffer(buffer, np.uint8),
+            buffer,
             batch.start,
             batch.end,
             batch.topic,
@@ -344,37 +350,48 @@ class Replayer:
             events,
             tick_times,
         )
-        tick_times = np.asarray(tick_times, np.int64).tolist()
+        tick_times = np.asarray(tick_times, np.int64)
         encoded = self.node_tick.encode_run(tick_times, outputs)
         self.ticks += len(tick_times)
         if self.writer is not None:
-            topics, sequence = self.topics, self._sequence
-            input_topics = [topics.get(role) for role in topic_roles]
-            topic, start, end = batch.topic.tolist(), batch.start.tolist(), batch.end.tolist()
-            log, publish = batch.log_time_ns.tolist(), batch.publish_time_ns.tolist()
-            rows = []
-            for k in np.asarray(events).tolist():
-                if k >= 0:
-                    rows.append((input_topics[topic[k]], buffer[start[k] : end[k]], log[k], publish[k], next(sequence)))
-                else:
-                    now = tick_times[~k]
-                    rows += [(topics[role], data, now, None, next(sequence)) for role, data in encoded[~k]]
-            self.writer.write_many(rows)
+            self._write_run(batch, buffer, topic_roles, np.asarray(events, np.int64), tick_times, encoded)
         if self.on_tick is not None:
             details = self.settings["publish_details"]
-            for now, out, flag in zip(tick_times, outputs, flags):
+            for now, out, flag in zip(tick_times.tolist(), outputs, flags):
                 self.on_tick(now, dict(output_arrays(BankOutputs(out, flag), details)))
         return encoded
 
-    def _replay_each(self, batch, topic_roles, events, tick_times) -> list:
+    def _write_run(self, batch, buffer, topic_roles, events, tick_times, encoded: EncodedRun) -> None:
+        """Write replay()'s input messages and ticks' messages, in order, with one write_packed."""
+        inputs = events >= 0
+        per_event = np.where(inputs, 1, len(encoded.roles))  # messages written for each event
+        event = np.repeat(np.arange(len(events)), per_event)
+        within = np.arange(len(event)) - (np.cumsum(per_event) - per_event)[event]  # role of a tick's message
+        topic, log, publish, source, start, end = np.empty((6, len(event)), np.int64)
+        taken = np.flatnonzero(inputs[event])
+        k = events[event[taken]]  # the batch's messages
+        codes = np.unique(batch.topic[k])
+        topic[taken], source[taken] = np.searchsorted(codes, batch.topic[k]), 0
+        log[taken], publish[taken] = batch.log_time_ns[k], batch.publish_time_ns[k]
+        start[taken], end[taken] = batch.start[k], batch.end[k]
+        ticked = np.flatnonzero(~inputs[event])
+        tick, role = ~events[event[ticked]], within[ticked]
+        topic[ticked], source[ticked] = len(codes) + role, 1
+        log[ticked] = publish[ticked] = tick_times[tick]
+        start[ticked], end[ticked] = encoded.slices(tick, role)
+        topics = [self.topics[topic_roles[c]] for c in codes.tolist()] + [self.topics[r] for r in encoded.roles]
+        sequence = self._sequence + np.arange(len(event))
+        self._sequence += len(event)
+        sources = [buffer, encoded.buffer.reshape(-1)]
+        self.writer.write_packed(topics, topic, log, publish, sequence, sources, source, start, end)
+
+    def _replay_each(self, batch, topic_roles, events, tick_times) -> None:
         """replay() a message and a tick at a time."""
-        encoded = []
         for k in np.asarray(events).tolist():
             if k >= 0:
                 self.on_input(topic_roles[batch.topic[k]], _message(batch, k))
             else:
-                encoded.append(self.tick(int(tick_times[~k])))
-        return encoded
+                self.tick(int(tick_times[~k]))
 
 
 def run_recorded(
@@ -420,18 +437,31 @@ def _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, curren
     ticks = np.cumsum(part == _FORCE) - 1  # per message, the tick it follows (-1: one before the segment)
     events = np.where(part == _FORCE, ~ticks, positions)[replayed]
     encoded = replayer.replay(batch, role_of, events, batch.log_time_ns[begin:end][part == _FORCE])
-    messages = [dict(tick) for tick in encoded]
-    if verifier is not None:
-        names, codes = batch.topics, batch.topic
-        compared = (part == _OUTPUT) | (part == _FORCE)
-        for p, j, k in zip(positions[compared].tolist(), ticks[compared].tolist(), part[compared].tolist()):
-            code = int(codes[p])
-            role = role_of[code]
-            if k == _FORCE:
-                verifier.ticks += 1
-            tick = messages[j] if j >= 0 else current
-            verifier.compare(names[code], int(batch.log_time_ns[p]), batch.data(p), tick.get(role))
-    return messages[-1] if messages else current
+    last = dict(encoded.messages(len(encoded) - 1)) if len(encoded) else current
+    if verifier is None:
+        return last
+    compared = (part == _OUTPUT) | (part == _FORCE)
+    verifier.ticks += int(np.count_nonzero(part == _FORCE))
+    p, tick = positions[compared], ticks[compared]
+    role_index = {role: r for r, role in enumerate(encoded.roles)}
+    role = np.array([role_index.get(r, -1) for r in role_of], np.int64)[batch.topic[p]]
+    ours = (tick >= 0) & (role >= 0)  # a message of this segment's ticks, of a role they published
+    same = np.zeros(len(p), bool)
+    starts, ends = encoded.slices(tick[ours], role[ours])
+    recorded = np.frombuffer(batch.buffer, np.uint8)
+    equal = np.empty(len(starts), bool)
+    equal_slices(recorded, batch.start[p[ours]], batch.end[p[ours]], encoded.buffer.reshape(-1), starts, ends, equal)
+    same[ours] = equal
+    names, codes = batch.topics, batch.topic
+    for code in np.unique(codes[p[same]]).tolist():  # byte for byte equal: every value equal
+        mine = p[same][codes[p[same]] == code]
+        verifier.values += len(mine) * verifier.value_count(names[code], batch.data(int(mine[0])))
+    for i in np.flatnonzero(~same).tolist():
+        k, j = int(p[i]), int(tick[i])
+        code = int(codes[k])
+        replayed = dict(encoded.messages(j)) if j >= 0 else current
+        verifier.compare(names[code], int(batch.log_time_ns[k]), batch.data(k), replayed.get(role_of[code]))
+    return last
 
 
 def _replay_messages(batch, begin, end, kind, role_of, replayer, verifier, current) -> dict:

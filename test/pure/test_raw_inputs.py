@@ -261,12 +261,15 @@ def test_preallocated_output_messages_are_the_encoder_bytes_and_rclpy_reads_them
     engine = Engine(MUSCLES)
     messages = OutputMessages(engine.names, details)
     rng = np.random.default_rng(3)
-    for t in (0, 1_500_000_001, 2**31 * 10**9 - 1):
+    times, outs, every = (0, 1_500_000_001, 2**31 * 10**9 - 1), [], []
+    for t in times:
         engine.on_drive(engine.names, rng.uniform(0, 1, 3), 1)
         out = engine.tick(t, 1e-3).outputs
+        outs.append(out.buffer.copy())
         ours = messages.encode(t, out.buffer)
         expected = encode_outputs(t, engine.names, output_arrays(out, details))
         assert ours == expected and len(ours) == (6 if details else 2)
+        every.append(ours)
         for (role, data), (_, fields) in zip(ours, output_arrays(out, details)):
             msg = deserialize_message(data, JointState)
             assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == divmod(t, 10**9) and msg.name == engine.names
@@ -277,6 +280,11 @@ def test_preallocated_output_messages_are_the_encoder_bytes_and_rclpy_reads_them
                 cdr.encode_joint_state(t // 10**9, t % 10**9, "", same.name, same.position, same.velocity, same.effort)
                 == data
             )
+    run = messages.encode_run(times, np.array(outs))  # a run's ticks at once: each tick's messages
+    assert [run.messages(j) for j in range(len(run))] == every
+    flat = run.buffer.reshape(-1)
+    starts, ends = run.slices([2, 0, 1], [1, 0, 1])
+    assert [bytes(flat[a:b]) for a, b in zip(starts, ends)] == [every[2][1][1], every[0][0][1], every[1][1][1]]
 
 
 def test_the_velocity_filter_time_constant_changes_at_runtime_in_joint_space_too():
