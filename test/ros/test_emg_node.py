@@ -16,6 +16,7 @@ from std_msgs.msg import Float32MultiArray, MultiArrayDimension
 
 from muscle_ros.bag.reader import BagReader
 from muscle_ros.emg import EmgChain
+from muscle_ros.emg.engine import RATE_WINDOW_S
 from muscle_ros.runtime.emg_node_parameters import settings_and_config
 from muscle_ros.tools.emg_replay import main as replay_main
 from muscle_ros.tools.emg_replay import recorded_parameters, replay
@@ -266,7 +267,9 @@ class Paced:
 
 def test_an_exact_rate_source_with_stalls_and_bursts_is_on_rate(ros):
     """Receive-stamped 5-sample blocks at exactly 1000 samples/s, stalled and made up by bursts:
-    the sample clock is on rate, with no gaps (the transport delayed the blocks, lost nothing)."""
+    the sample clock is on rate, with no gaps (the transport delayed the blocks, lost nothing).
+    Read once the rate's window is full (RATE_WINDOW_S of blocks): over its first second alone, the
+    receive times of a loaded machine can put the measured rate 1 % off."""
     path, _ = params(ros.tmp_path, diagnostics_period=0.5)
     ros.start_node(path, command=EMG_NODE)
     d = Driver(ros)
@@ -275,9 +278,9 @@ def test_an_exact_rate_source_with_stalls_and_bursts_is_on_rate(ros):
     s = d.wait_status(
         "sample clock",
         DiagnosticStatus.OK,
-        timeout_s=30,
+        timeout_s=40,
         each=send,
-        where=lambda s: float(values(s)["measured_rate_hz"]) > 0,
+        where=lambda s: time.monotonic() - send.start > RATE_WINDOW_S + 1 and float(values(s)["measured_rate_hz"]) > 0,
     )
     assert abs(float(values(s)["measured_rate_hz"]) / 1000.0 - 1) < 5e-3, values(s)
     assert s.message == "on rate"
