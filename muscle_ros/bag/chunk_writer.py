@@ -13,12 +13,13 @@ checks it), but faster:
   slices of a few buffers) and packs each chunk's records in one compiled call (records.pack);
 - a finished chunk's Message Index records are packed with one ``struct`` call per channel (the
   library writes two fields at a time), and its Chunk record is written straight to the stream;
-- ``background=True`` compresses each finished chunk (and computes its CRC) on a worker thread while
-  the caller fills the next ones: zstd, lz4 and zlib's CRC release the GIL, so this overlaps with the
-  caller's work on a second core.  Records reach the stream in the order they were made: a chunk is
-  written once it is compressed and a later one is finished (the caller waits only when IN_FLIGHT
-  chunks are still being compressed), or before any other record (metadata, summary, ``flush``).
-  While compressed chunks wait, ``stream.tell()`` lags behind what was handed in.
+- ``background=True`` joins, compresses and writes each finished chunk (with its CRC and Message Index
+  records) on a worker thread while the caller fills the next ones: the join of a large chunk, zstd,
+  lz4, zlib's CRC and the file write release the GIL, so this overlaps with the caller's work on a
+  second core.  Records reach the stream in the order they were made: the worker writes the chunks
+  in turn, and every other record (metadata, summary, ``flush``) waits for those handed to it.  The
+  caller waits only when IN_FLIGHT chunks are still with the worker.  While chunks wait,
+  ``stream.tell()`` lags behind what was handed in.
 
 ``compression_level`` is zstd's level (``None``: the library's, 3); lz4 keeps its default.
 
@@ -214,7 +215,7 @@ class ChunkWriter(Writer):
         return super().register_channel(topic, message_encoding, schema_id, {} if metadata is None else metadata)
 
     def _compress(self, data: bytes) -> tuple[bytes, int]:
-        """(compressed data, CRC of the uncompressed data); runs on the worker thread with background."""
+        """(compressed data, CRC of the uncompressed data)."""
         compression = self._Writer__compression
         if compression == CompressionType.ZSTD:
             compressed = self._zstd.compress(data)
@@ -231,34 +232,29 @@ class ChunkWriter(Writer):
         if builder.num_messages == 0:
             return
         self._Writer__statistics.chunk_count += 1
-        head = builder.record_writer.end()
-        data = b"".join([head, *self._parts]) if head else b"".join(self._parts)
-        fields = (data, builder.message_start_time, builder.message_end_time, self._indices)
+        parts = [builder.record_writer.end(), *self._parts]
+        fields = (parts, builder.message_start_time, builder.message_end_time, self._indices)
         self._indices, self._parts, self._size = {}, [], 0
         builder.message_indices.clear()
         builder.message_start_time = builder.message_end_time = builder.num_messages = 0
         if self._pool is None:
-            self._write_chunk(fields, self._compress(fields[0]))
+            self._write_chunk(*fields)
             return
         pending = self._pending
-        pending.append((fields, self._pool.submit(self._compress, fields[0])))
-        while pending and (len(pending) > IN_FLIGHT or pending[0][1].done()):
-            self._write_next()
-
-    def _write_next(self) -> None:
-        """Write the oldest chunk waiting for its compression (waiting for it)."""
-        fields, future = self._pending.popleft()
-        self._write_chunk(fields, future.result())
+        pending.append(self._pool.submit(self._write_chunk, *fields))
+        while pending and (len(pending) > IN_FLIGHT or pending[0].done()):
+            pending.popleft().result()  # raises what the worker raised
 
     def _Writer__flush(self) -> None:  # the library's private method: every other record waits for the chunks
         while self._pending:
-            self._write_next()
+            self._pending.popleft().result()
         Writer._Writer__flush(self)
 
-    def _write_chunk(self, fields, compressed: tuple[bytes, int]) -> None:
-        """The Chunk record and its Message Index records, as the library writes them."""
-        data, start, end, indices = fields
-        compressed_data, crc = compressed
+    def _write_chunk(self, parts: list, start: int, end: int, indices: dict) -> None:
+        """The Chunk record of these records (joined, compressed) and its Message Index records, as the
+        library writes them; on the worker thread with background, one chunk after the other."""
+        data = b"".join(parts)
+        compressed_data, crc = self._compress(data)
         compression = {CompressionType.ZSTD: b"zstd", CompressionType.LZ4: b"lz4"}.get(self._Writer__compression, b"")
         stream = self._Writer__stream  # what the record builder holds was made after the chunk: it follows
         chunk_start = stream.tell()
