@@ -20,8 +20,8 @@ same for 1 s. Then, in-process:
    split of time per tick between reading the bag (parsing chunks; their reading, decompression and
    CRC run on a second thread, shown apart), the compiled run of a batch's inputs and ticks (input
    decoding and rules, the model), building and encoding the output messages, writing the output bag
-   (packing records, 512 messages at a time; compression and CRC on a second thread, shown apart);
-   "other" is the replay loop itself (with handing each message to the output's buffer). A timer
+   (a batch's records packed by one compiled call a chunk; each chunk joined, compressed, checked
+   and written on a second thread, shown apart); "other" is the replay loop itself. A timer
    adds about 1 µs a call (a CPU clock read is a system call), so this run is longer than the plain one.
 
 --quick: 2 s and 10 muscles (a smoke run). --json FILE writes the figures. A script, not a test: it
@@ -187,7 +187,7 @@ def timed_parts(bag: Path, params: Path, out: Path) -> tuple[float, dict]:
         timers.wrap(BagWriter, "write_many", "write output bag (pack records)")
         timers.wrap(BagWriter, "write_packed", "write output bag (pack records)")
         timers.wrap(BagWriter, "close", "write output bag (pack records)")
-        timers.wrap(ChunkWriter, "_compress", SECOND)
+        timers.wrap(ChunkWriter, "_write_chunk", SECOND)
         timers.wrap(chunks, "read_chunk", SECOND_READ)
         cpu = time.thread_time()
         run_replay(bag, "--params-file", params, "--output", out)
@@ -195,7 +195,7 @@ def timed_parts(bag: Path, params: Path, out: Path) -> tuple[float, dict]:
     return cpu, dict(timers.seconds)
 
 
-SECOND = "compress + CRC output chunks (second thread)"
+SECOND = "join + compress + CRC + write output chunks (second thread)"
 SECOND_READ = "read + decompress + CRC input chunks (second thread)"
 
 
