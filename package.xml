@@ -19,10 +19,9 @@
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <exec_depend>python3-lz4</exec_depend>
   <exec_depend>python3-scipy</exec_depend>  <!-- EMG filter design at run time (emg_node) -->
-  <!-- mcap (the Python MCAP library) is installed with pip: see README, "With a ROS installation". -->
+  <!-- Without a rosdep key (ros/rosdistro, rosdep/python.yaml), installed with pip (README): mcap, zstandard,
+       lz4, distributed, cma, and numba (the key's Debian and Ubuntu packages are older than numba 0.60). -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
