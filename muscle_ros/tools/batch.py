@@ -138,16 +138,25 @@ class ForceStats:
         self.ticks = 0
 
     def __call__(self, now_ns, arrays) -> None:
-        force = np.asarray(arrays["tendon_force"][2], float)
-        self.peak = force.copy() if self.peak is None else np.maximum(self.peak, force)
-        self.total = force.copy() if self.total is None else self.total + force
-        self.ticks += 1
+        self.add_forces(np.asarray(arrays["tendon_force"][2], float)[np.newaxis])
         if "joint_torque" in arrays:
             tau = np.array(arrays["joint_torque"][2], float)
             self.torque_peak = np.abs(tau) if self.torque_peak is None else np.maximum(self.torque_peak, np.abs(tau))
             self.torque_total = tau.copy() if self.torque_total is None else self.torque_total + tau
             if self.torques is not None:
                 self.torques.append(tau)
+
+
+    def add_forces(self, forces) -> None:
+        """The tendon forces of ticks (ticks x muscles, N), as that many on_tick calls would add them
+        (the sum tick after tick, in order: the same mean to the last digit)."""
+        if not len(forces):
+            return
+        peak = forces.max(axis=0)
+        self.peak = peak if self.peak is None else np.maximum(self.peak, peak)
+        rows = forces if self.total is None else np.concatenate([self.total[np.newaxis], forces])
+        self.total = np.add.reduce(rows, axis=0)  # along the first axis: row after row
+        self.ticks += len(forces)
 
 
 def torque_columns(coordinates: dict) -> list:
@@ -201,6 +210,7 @@ def replay_job(job, variants, verify: bool, tolerance: float, rate):
                 verify=verifying,
                 tolerance=tolerance,
                 on_tick=stats,
+                on_run=lambda tick_times, forces: stats.add_forces(forces),
                 progress=False,
             )
             if verifying and result.coordinates:

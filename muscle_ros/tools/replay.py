@@ -275,6 +275,8 @@ class Replayer:
         self._sequence = 0  # of the next message written
         self._inputs = []  # (role, data, receive time [ns]) received since the last tick or control event
         self.on_tick = None  # callable(now_ns, {role: arrays}) called after every tick, or None
+        self.on_run = None  # callable(tick times [ns], tendon forces [N], ticks x muscles) after a compiled
+        # run of ticks (replay()), in place of on_tick for them; or None
 
     def _write(self, role, data, log_time_ns, publish_time_ns=None):
         if self.writer is not None:
@@ -355,7 +357,9 @@ class Replayer:
         self.ticks += len(tick_times)
         if self.writer is not None:
             self._write_run(batch, buffer, topic_roles, np.asarray(events, np.int64), tick_times, encoded)
-        if self.on_tick is not None:
+        if self.on_run is not None:
+            self.on_run(tick_times, outputs[:, _FORCE_ROW])
+        elif self.on_tick is not None:
             details = self.settings["publish_details"]
             for now, out, flag in zip(tick_times.tolist(), outputs, flags):
                 self.on_tick(now, dict(output_arrays(BankOutputs(out, flag), details)))
@@ -496,6 +500,7 @@ def _message(batch, i: int) -> BagMessage:
 
 
 _CONTROL, _INPUT, _FORCE, _OUTPUT = range(4)
+_FORCE_ROW = BankOutputs.FIELDS.index("tendon_force")  # of a run's outputs, ticks x FIELDS x muscles
 
 
 def _kind(topic: str, role: str | None, control: str | None, force_topic: str) -> int:
@@ -743,11 +748,13 @@ def replay_offline(
     tolerance: float = 1e-9,
     on_tick=None,
     progress: bool = True,
+    on_run=None,
 ) -> ReplayResult:
     """Replay an opened source offline (recorded ticks, or fixed rate with given_params or rate).
 
     write=False replays without an output bag; on_tick(now_ns, {role: (position, velocity, effort)})
-    sees every tick's outputs."""
+    sees every tick's outputs, except, when on_run is given, those of the compiled runs of ticks:
+    on_run(tick times [ns], tendon forces [N], ticks x muscles) sees those a run at a time."""
     mapping = mapping or {}
     reader, info, recorded_topics, params = source.reader, source.info, source.recorded_topics, source.params
     if params is None:
@@ -783,7 +790,7 @@ def replay_offline(
             for topic, type_name in topic_types(out_topics).items():
                 writer.add_topic(topic, type_name)
         replayer = Replayer(params, out_topics, writer)
-        replayer.on_tick = on_tick
+        replayer.on_tick, replayer.on_run = on_tick, on_run
         if writer is not None:
             snapshot = parameter_snapshot(replayer.settings, replayer.engine, params.use_sim_time)
             writer.add_metadata(

@@ -181,3 +181,36 @@ def test_rows_of_bags_with_other_coordinates_leave_each_others_columns_empty(tmp
     assert table.column("knee_peak_abs_torque_Nm").to_pylist() == [3.5, None, None]
     assert table.column("pelvis_tx_mean_torque_N").to_pylist() == [None, 2.0, None]
     assert batch.torque_columns({"knee": "rad", "pelvis_tx": "m"}) == [tuple(columns[:2]), tuple(columns[2:])]
+
+
+@pytest.mark.parametrize("bag", [b for b in BAGS if "joint" not in b.name], ids=lambda b: b.name)
+def test_force_statistics_of_compiled_runs_are_the_recorded_forces(bag):
+    """Peak and mean tendon force per muscle, taken a compiled run at a time (on_run), equal those of
+    the recorded tendon_force messages (which the golden bags reproduce exactly), summed tick after
+    tick: the same numbers to the last digit as the per-tick observer."""
+    from muscle_ros.bag.cdr import decode_joint_state
+    from muscle_ros.tools.replay import open_source, replay_offline
+
+    with BagReader(bag) as reader:
+        recorded = [
+            decode_joint_state(m.data).effort for m in reader.messages(topics=["/tendon_force"], order="sequence")
+        ]
+    peak, total = recorded[0].copy(), recorded[0].copy()
+    for force in recorded[1:]:
+        peak, total = np.maximum(peak, force), total + force
+    runs = []
+
+    def stats_of(by_run: bool):
+        stats = batch.ForceStats()
+        on_run = (lambda tick_times, forces: (runs.append(len(forces)), stats.add_forces(forces))) if by_run else None
+        source = open_source(bag)
+        try:
+            replay_offline(source, write=False, on_tick=stats, on_run=on_run, progress=False)
+        finally:
+            source.reader.close()
+        return stats
+
+    for stats in (stats_of(True), stats_of(False)):
+        assert stats.ticks == len(recorded)
+        assert stats.peak.tobytes() == peak.tobytes() and stats.total.tobytes() == total.tobytes()
+    assert sum(runs) == len(recorded) and len(runs) < len(recorded) / 10  # runs of many ticks each
