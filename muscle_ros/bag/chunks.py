@@ -20,7 +20,8 @@ import numpy as np
 import zstandard
 from mcap.opcode import Opcode
 
-from .records import HEAD, HEAD_SIZE
+from .records import HEAD_SIZE
+from .records import heads as records_heads
 
 _CHUNK_FIXED = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, crc, compression length
 _RECORD_HEAD = struct.Struct("<BQ")
@@ -238,7 +239,7 @@ def chunk_messages(records: bytes, index, message_indexes: bytes | None, codes: 
     if count and int(offsets[-1]) + HEAD_SIZE > len(records):
         raise ValueError("a message index entry points past the end of its chunk")
     raw = np.frombuffer(records, np.uint8)
-    heads = raw[offsets.astype(np.intp)[:, None] + np.arange(HEAD_SIZE)].view(HEAD).reshape(count)
+    heads = records_heads(raw, offsets)
     if count and not (heads["opcode"] == Opcode.MESSAGE).all():
         raise ValueError("a message index entry does not point at a message")
     start = offsets.astype(np.int64) + HEAD_SIZE

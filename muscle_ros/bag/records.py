@@ -3,8 +3,8 @@ compiled call each (no Python step per message).
 
 A Message record is its 31-byte head (:data:`HEAD`: opcode, record length, channel id, sequence,
 log and publish time [ns]) followed by the message's data.  :func:`pack` writes the records of many
-messages, whose data are slices of one or more buffers, into one array; :func:`equal_slices` tells
-which of many pairs of byte slices are equal.
+messages, whose data are slices of one or more buffers, into one array; :func:`heads` reads the
+heads of many records; :func:`equal_slices` tells which of many pairs of byte slices are equal.
 """
 
 from __future__ import annotations
@@ -44,6 +44,24 @@ def equal_slices(a, a_start, a_end, b, b_start, b_end, equal):
         for j in range(n):  # no early exit: compiled as a vector loop (5x faster)
             diff |= x[j] ^ y[j]
         equal[i] = diff == 0
+
+
+@jit_noalloc
+def _gather(out, source, start):
+    """out[i] = source[start[i]:start[i] + out.shape[1]], for each row i."""
+    n = out.shape[1]
+    for i in range(out.shape[0]):
+        row, data = out[i], source[start[i] : start[i] + n]
+        for j in range(n):
+            row[j] = data[j]
+
+
+def heads(buffer: np.ndarray, offsets) -> np.ndarray:
+    """The heads (HEAD records) of the Message records at `offsets` of `buffer` (uint8; each offset
+    at most len(buffer) - HEAD_SIZE)."""
+    out = np.empty((len(offsets), HEAD_SIZE), np.uint8)
+    _gather(out, buffer, np.asarray(offsets, np.int64))
+    return out.view(HEAD).reshape(len(offsets))
 
 
 def pack(channel, sequence, log, publish, sources, source, start, end) -> tuple[np.ndarray, np.ndarray]:

@@ -146,7 +146,6 @@ class ForceStats:
             if self.torques is not None:
                 self.torques.append(tau)
 
-
     def add_forces(self, forces) -> None:
         """The tendon forces of ticks (ticks x muscles, N), as that many on_tick calls would add them
         (the sum tick after tick, in order: the same mean to the last digit)."""

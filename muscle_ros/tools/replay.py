@@ -457,9 +457,9 @@ def _replay_segment(batch, begin, end, kind, role_of, replayer, verifier, curren
     equal_slices(recorded, batch.start[p[ours]], batch.end[p[ours]], encoded.buffer.reshape(-1), starts, ends, equal)
     same[ours] = equal
     names, codes = batch.topics, batch.topic
-    for code in np.unique(codes[p[same]]).tolist():  # byte for byte equal: every value equal
-        mine = p[same][codes[p[same]] == code]
-        verifier.values += len(mine) * verifier.value_count(names[code], batch.data(int(mine[0])))
+    equal_codes, first, count = np.unique(codes[p[same]], return_index=True, return_counts=True)
+    for code, k, n in zip(equal_codes.tolist(), p[same][first].tolist(), count.tolist()):  # byte for byte equal:
+        verifier.values += n * verifier.value_count(names[code], batch.data(k))  # every value equal
     for i in np.flatnonzero(~same).tolist():
         k, j = int(p[i]), int(tick[i])
         code = int(codes[k])

@@ -1,6 +1,6 @@
 """bag/records.py: Message records packed from arrays are the MCAP specification's bytes (head fields
 little-endian: opcode 0x05, record length, channel id u16, sequence u32, log and publish time u64,
-then the data); equal_slices is Python's bytes equality."""
+then the data), and read back as such; equal_slices is Python's bytes equality."""
 
 import struct
 
@@ -26,6 +26,9 @@ def test_records_packed_from_two_buffers_are_the_specifications_bytes():
         expected += struct.pack("<BQHIQQ", 5, 22 + len(payload), channel[i], sequence[i], log[i], publish[i]) + payload
     assert data.tobytes() == expected
     assert offsets.tolist() == at
+    heads = records.heads(data, offsets[::-1])  # read back, in any order
+    fields = [struct.unpack_from("<BQHIQQ", expected, a) for a in at[::-1]]
+    assert [tuple(int(h[f]) for f in records.HEAD.names) for h in heads] == fields
 
 
 def test_equal_slices_is_bytes_equality():
