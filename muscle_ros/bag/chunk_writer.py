@@ -295,7 +295,8 @@ class ChunkWriter(Writer):
             self.shutdown()
 
     def shutdown(self) -> None:
-        """Stop the worker thread (a chunk still waiting is dropped: call ``finish`` or ``flush`` first)."""
+        """Stop the worker thread once it has written the chunks handed to it (their errors are not
+        raised here: call ``finish`` or ``flush`` first)."""
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
