@@ -148,6 +148,7 @@ class NodeTick:
                 break
             stamp = self._python_path(*items[k], meta[k, 1])
             stamps[k] = -1 if stamp is None else stamp
+            state = self._inputs(stamps)  # the Python path may have cached a layout in new arrays
             k += 1
         if counted and self._counts.any():  # counts: zero between calls
             self._take_counts(self._counts)
@@ -190,7 +191,8 @@ class NodeTick:
         ticks, n = len(tick_times), len(last[0])
         outputs, flags = np.empty((ticks, *last.shape)), np.empty((ticks, n), np.uint8)
         counts = self._counts
-        inputs = self._inputs(np.zeros(len(starts), np.int64))
+        stamps = np.zeros(len(starts), np.int64)
+        inputs = self._inputs(stamps)
         tick_times = np.asarray(tick_times, np.int64)
         ticking = (1.0 / self.settings["rate_hz"], e.clock, -e.stale_before(0), tuple(model), last)
         used, stale, dts = np.empty((2, n)), np.empty((3, n), bool), np.empty(ticks)
@@ -204,6 +206,7 @@ class NodeTick:
                 break
             k = events[first]  # a message for the Python path (which changes no model state)
             self._python_path(topic_roles[topic[k]], bytes(buffer[starts[k] : ends[k]]), int(receive[k]), roles[k])
+            inputs = self._inputs(stamps)  # the Python path may have cached a layout in new arrays
             first += 1
         if counts.any():
             self._take_counts(counts)

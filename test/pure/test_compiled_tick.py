@@ -146,3 +146,36 @@ def test_the_node_step_equals_on_inputs_then_tick(mode):
     np.testing.assert_array_equal(step_engine.times_held, one_engine.times_held)
     for field in ("time_ns", "dt", "drive_stale", "length_stale", "length_missing"):
         np.testing.assert_array_equal(getattr(node.last, field), getattr(one.last, field))
+
+
+def test_a_layout_cached_midway_serves_the_next_messages_of_the_same_call():
+    """Names long enough that caching the first message's layout enlarges the cache: the Python path
+    takes only the first message of each topic, in a run and within one node step alike (the
+    compiled path then reads the new cache, never the one it was called with)."""
+    muscles = {f"a_muscle_with_a_long_name_{k:02d}": {"model": "1a", "max_isometric_force": 100.0} for k in range(8)}
+    names = list(muscles)
+    assert len(cdr.encode_joint_state(0, 0, "", names, [0.5] * 8, [], [])) > 12 + 64  # the cache's first width
+
+    def message(role, k):
+        return cdr.encode_joint_state(0, k, "", names, [0.01 * k] * 8, [0.0] * 8 if role != "excitation" else [], [])
+
+    def node_and_calls():
+        node = NodeTick(Engine(muscles), {"input_mode": "excitation", "rate_hz": 1000.0, "publish_details": True})
+        calls = []
+        python_path = node._python_path
+        node._python_path = lambda role, *rest: calls.append(role) or python_path(role, *rest)
+        return node, calls
+
+    node, calls = node_and_calls()
+    roles = ["excitation", "musculotendon_state"]
+    data = [message(roles[k % 2], k) for k in range(20)]
+    ends = np.cumsum([len(d) for d in data])
+    order = [e for k in range(10) for e in (2 * k, 2 * k + 1, ~k)]
+    node.run(
+        np.frombuffer(b"".join(data), np.uint8), ends - [len(d) for d in data], ends,
+        np.arange(20) % 2, roles, np.arange(20, dtype=np.int64) * MS, np.array(order), np.arange(1, 11) * MS,
+    )  # fmt: skip
+    assert calls == roles
+    node, calls = node_and_calls()
+    node.step([("excitation", message("excitation", k), k * MS) for k in range(3)], 3 * MS)
+    assert calls == ["excitation"]
