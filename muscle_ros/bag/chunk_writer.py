@@ -42,15 +42,14 @@ from mcap.records import ChunkIndex
 from mcap.writer import CompressionType, IndexType, Writer
 
 from . import records
+from .records import HEAD_FIELDS, HEAD_SIZE
 
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _MESSAGE_OPCODE = Opcode.MESSAGE
-_MESSAGE_FIXED = 22  # bytes of a Message record's fields before its data
-_MESSAGE_HEAD = 9 + _MESSAGE_FIXED  # opcode, record length and those fields
 _MESSAGE_INDEX_OPCODE = Opcode.MESSAGE_INDEX
 _CHUNK_OPCODE = Opcode.CHUNK
 _CHUNK_HEAD = struct.Struct("<BQQQQII")  # opcode, length, start, end, uncompressed size, crc, compression length
-IN_FLIGHT = 2  # finished chunks compressed (or waiting to be) on the worker thread at a time
+IN_FLIGHT = 2  # finished chunks handed to the worker thread and not yet written, at most
 _LIBRARY_ZSTD_LEVEL = 3  # zstandard.compress's default, which the library calls
 _PRIVATE = (
     "_Writer__statistics",
@@ -81,7 +80,7 @@ class ChunkWriter(Writer):
         self._indices: dict[int, list] = {}  # channel id -> [log time, offset, ...] of the open chunk
         self._parts: list = []  # the open chunk's Message records after the builder's (header, data, ...)
         self._size = 0  # their bytes
-        self._pending = collections.deque()  # (chunk fields, future of (compressed data, crc)) not yet on the stream
+        self._pending = collections.deque()  # futures of the worker's chunk writes, oldest first
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="mcap-compress") if background and self.fast else None
         level = _LIBRARY_ZSTD_LEVEL if compression_level is None else compression_level
         self._zstd = zstandard.ZstdCompressor(level=level)
@@ -113,8 +112,8 @@ class ChunkWriter(Writer):
                 index = indices[channel_id] = []
             index += (log_time, position)
             size = len(data)
-            parts += (pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + size, channel_id, sequence, log_time, publish_time), data)
-            position += _MESSAGE_HEAD + size
+            parts += (pack(_MESSAGE_OPCODE, HEAD_FIELDS + size, channel_id, sequence, log_time, publish_time), data)
+            position += HEAD_SIZE + size
             counts[channel_id] += 1
             count += 1
             if low is None:
@@ -144,7 +143,7 @@ class ChunkWriter(Writer):
                 data = bytes(sources[source[i]][start[i] : end[i]])
                 super().add_message(int(channel[i]), int(log_time[i]), data, int(publish_time[i]), int(sequence[i]))
             return
-        ends = np.cumsum(end - start + records.HEAD_SIZE)  # each record's end from the first's start
+        ends = np.cumsum(end - start + HEAD_SIZE)  # each record's end from the first's start
         first = 0
         while first < len(channel):
             position = self._Writer__chunk_builder.record_writer.count + self._size
