@@ -148,8 +148,8 @@ def step(
 
 
 def warm_up(bank) -> None:
-    """Compile (or load from numba's cache) tick() for the argument types of `bank`'s engine (a
-    MuscleBank, left as it was)."""
+    """Compile (or load from numba's cache) tick(), advance_clock() and start_first_inputs() for the
+    argument types of `bank`'s engine (a MuscleBank, left as it was)."""
     P, S, nominal, max_step, excitation, last = bank.tick_arguments()
     n = len(nominal)
     values, times = np.ones((3, n)), np.full((4, n), NEVER, np.int64)
@@ -175,3 +175,6 @@ def warm_up(bank) -> None:
         flags,
         last,
     )
+    # the tracking modes' tick (Engine.tick) calls these two on their own
+    advance_clock(0, 1e-3, clock)
+    start_first_inputs(first, values[0], values[1], used[1], P, S.copy(), nominal, np.empty_like(last))

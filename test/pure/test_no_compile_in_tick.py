@@ -91,3 +91,54 @@ def test_the_node_tick_never_compiles():
             assert len(node.tick(t)) == 6
         assert len(node.step(items, 4_000_000)[0]) == len(node.step([], 5_000_000)[0]) == 6  # the node's tick
         assert signatures() == before
+
+
+def test_a_tracking_node_tick_never_compiles(tmp_path):
+    """The hybrid mode (joint space, a geometry, torque tracking) through fresh and stale references:
+    no compiled function of the package gains a signature after the engine is built (its tick calls
+    some compiled pieces on their own, which the warm-up compiles too)."""
+    import sys
+    from pathlib import Path
+
+    import numba
+    import yaml
+
+    from muscle_ros.runtime.params_file import read_parameters
+
+    root = Path(__file__).resolve().parents[2]
+    config = yaml.safe_load((root / "config" / "lower_limb.yaml").read_text())["/**"]["ros__parameters"]["muscles"]
+    names = ["hamstrings_r", "glut_max_r", "iliopsoas_r", "rect_fem_r", "vasti_r", "gastroc_r", "soleus_r", "tib_ant_r"]
+    node_params = {
+        "mode": "hybrid",
+        "input_timeout": 0.2,
+        "tracking": {"beta": 100.0, "predicted_muscles": ["glut_max_r", "iliopsoas_r"]},
+        "geometry": {"file": str(root / "config" / "geometry" / "gait10dof18musc.npz")},
+        "muscle_names": names,
+        "muscles": {m: config[m] for m in names},
+    }
+    (tmp_path / "p.yaml").write_text(yaml.safe_dump({"muscle_node": {"ros__parameters": node_params}}))
+    params = read_parameters(tmp_path / "p.yaml")
+    engine = Engine.from_settings(params.muscles, params.settings, params.joint_map)
+    node = NodeTick(engine, dict(params.settings))
+
+    def package_signatures():
+        return {
+            f"{module.__name__}.{name}": len(f.signatures)
+            for module in list(sys.modules.values())
+            if getattr(module, "__name__", "").startswith("muscle_ros")
+            for name, f in vars(module).items()
+            if isinstance(f, numba.core.registry.CPUDispatcher)
+        }
+
+    before = package_signatures()
+    coordinates = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
+    pose = cdr.encode_joint_state(0, 1, "", coordinates, [0.3, -0.6, 0.1], [0.0] * 3, [])
+    excitation = cdr.encode_joint_state(0, 1, "", names, [0.3] * len(names), [], [])
+    reference = cdr.encode_joint_state(0, 1, "", coordinates, [], [], [20.0, -10.0, -15.0])
+    for k in range(1, 500):  # a fresh reference, then none: the open-loop fallback
+        t = k * 1_000_000
+        items = [("joint_states", pose, t), ("excitation", excitation, t)]
+        node.on_inputs(items + ([("reference_torque", reference, t)] if k < 200 else []))
+        node.tick(t)
+    assert engine.tracking.stats.solved > 0 and engine.tracking.stats.fallback > 0
+    assert package_signatures() == before
