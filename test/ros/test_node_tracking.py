@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from ros_harness import latest_status, write_params
+from ros_harness import STARTUP_S, latest_status, write_params
 from sensor_msgs.msg import JointState
 
 from muscle_ros.bag.reader import BagReader
@@ -49,6 +49,7 @@ def test_hybrid_node_tracks_falls_back_on_a_stale_reference_and_replays(ros, cap
     n.create_subscription(DiagnosticArray, "/diagnostics", diagnostics.append, 10)
     ros.spin_until(
         lambda: all(p.get_subscription_count() > 0 for p in pubs.values()) and got["torque_residual"],
+        timeout_s=STARTUP_S,
         what="the node's tracking topics",
     )
 
@@ -81,9 +82,14 @@ def test_hybrid_node_tracks_falls_back_on_a_stale_reference_and_replays(ros, cap
 
     status = until(DiagnosticStatus.ERROR, reference=False)  # the reference stops: older than input_timeout
     assert "reference_torque" in status.message
-    used = got["excitation_used"][-1]
-    u = dict(zip(used.name, used.position))
-    assert all(u[m] == EXCITATION for m in TRACKED) and all(u[m] == 0.0 for m in PREDICTED)
+
+    def fallback():  # the last excitation_used received: tracked muscles at their excitation, predicted at 0
+        u = dict(zip(got["excitation_used"][-1].name, got["excitation_used"][-1].position))
+        return all(u[m] == EXCITATION for m in TRACKED) and all(u[m] == 0.0 for m in PREDICTED)
+
+    ros.spin_until(lambda: send(reference=False) or fallback(), what="the open-loop fallback")  # the test's backlog
+    ros.spin_for(0.3, lambda: send(reference=False))
+    assert fallback()
 
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=30) == 0, ros.node_log(0)
