@@ -87,8 +87,16 @@ def test_the_default_root_is_muscle_nodes_and_both_parameters_are_read_only(ros)
     client = AsyncParameterClient(ros.node, "emg_node")
     assert client.wait_for_services(10.0)
     for name, value in (("record.path", "elsewhere"), ("record.root", "/tmp")):
-        fut = client.set_parameters([Parameter(name, value=value)])
-        ros.spin_until(fut.done, what="set_parameters")
+        # a service can see its client before it can answer it (Fast DDS drops the response, "failed
+        # to send response (timeout)"): the refused change, which changes nothing, asked until answered
+        for attempt in range(5):
+            fut = client.set_parameters([Parameter(name, value=value)])
+            try:
+                ros.spin_until(fut.done, timeout_s=4.0, what="set_parameters")
+                break
+            except AssertionError:
+                if attempt == 4:
+                    raise
         result = fut.result().results[0]
         assert not result.successful and "read-only" in result.reason
     _run_and_stop(ros, proc)
